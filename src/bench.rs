@@ -1,0 +1,160 @@
+//! Throughput measurements in the field's units (`rupture bench`, criterion benches).
+
+use std::fmt;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Result;
+
+use crate::scene;
+use crate::sim::Simulation;
+
+/// A 3-D dam break (column a × a × 2a in a 4a × a × 2a tank) with about `particles` liquid
+/// particles: the standard SPH load, free surface and walls included.
+pub fn dam_break_3d_scene(particles: usize) -> String {
+    let a = 0.5;
+    let n = ((particles as f64 / 2.0).cbrt()).round().max(4.0);
+    let dx = a / n;
+    format!(
+        r#"
+[run]
+dimension = 3
+end_time = 1.0
+output_interval = 1.0
+domain = {{ min = [-0.1, -0.1, -0.1], max = [{tx}, {ty}, {tz}] }}
+
+[sph]
+spacing = {dx}
+kernel = "cubic_spline"
+smoothing_ratio = 1.3
+alpha = 0.02
+
+[[material]]
+name = "water"
+kind = "liquid"
+density = 1000.0
+sound_speed = {c0}
+
+[[part]]
+name = "column"
+kind = "sph"
+material = "water"
+hydrostatic = true
+region.box = {{ min = [0.0, 0.0, 0.0], max = [{a}, {a}, {h}] }}
+
+[[part]]
+name = "tank"
+kind = "walls"
+tank = {{ min = [0.0, 0.0, 0.0], max = [{l}, {a}, {h}] }}
+open = ["+z"]
+
+[[interaction]]
+kind = "gravity"
+acceleration = [0.0, 0.0, -9.81]
+
+[output]
+vtk = false
+"#,
+        tx = 4.0 * a + 0.1,
+        ty = a + 0.1,
+        tz = 4.0 * a,
+        c0 = 20.0 * (9.81f64 * 2.0 * a).sqrt(),
+        h = 2.0 * a,
+        l = 4.0 * a,
+    )
+}
+
+/// Builds and initialises the benchmark simulation.
+pub fn dam_break_3d(particles: usize) -> Result<Simulation> {
+    let text = dam_break_3d_scene(particles);
+    let scene = scene::parse("bench_dam_break_3d.toml", &text, &[])?;
+    let mut sim = scene::build(&scene, PathBuf::from("out/bench"));
+    sim.initialise()?;
+    Ok(sim)
+}
+
+pub struct SphReport {
+    pub liquid: usize,
+    pub walls: usize,
+    pub steps: usize,
+    pub seconds: f64,
+    pub mean_neighbours: f64,
+    pub bytes_estimated: usize,
+    pub rss_growth: Option<usize>,
+    pub threads: usize,
+}
+
+impl fmt::Display for SphReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let ps = (self.liquid * self.steps) as f64 / self.seconds;
+        writeln!(
+            f,
+            "SPH step, 3-D dam break, cubic spline, h/dx = 1.3, {} thread(s)",
+            self.threads
+        )?;
+        writeln!(f, "  liquid particles     {:>12}", self.liquid)?;
+        writeln!(f, "  wall particles       {:>12}", self.walls)?;
+        writeln!(f, "  timed steps          {:>12}", self.steps)?;
+        writeln!(f, "  wall time            {:>12.3} s", self.seconds)?;
+        writeln!(f, "  particle-steps/s     {:>12.4e}", ps)?;
+        writeln!(
+            f,
+            "  pair interactions/s  {:>12.4e}",
+            ps * self.mean_neighbours
+        )?;
+        writeln!(f, "  mean neighbours      {:>12.1}", self.mean_neighbours)?;
+        let all = (self.liquid + self.walls) as f64;
+        writeln!(
+            f,
+            "  memory (arrays)      {:>12.1} B/particle",
+            self.bytes_estimated as f64 / all
+        )?;
+        if let Some(r) = self.rss_growth {
+            writeln!(
+                f,
+                "  memory (RSS growth)  {:>12.1} B/particle",
+                r as f64 / all
+            )?;
+        }
+        Ok(())
+    }
+}
+
+fn rss_bytes() -> Option<usize> {
+    let s = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: usize = s.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
+}
+
+/// Times `steps` steps after two warm-up steps.
+pub fn sph_dam_break_3d(particles: usize, steps: usize) -> Result<SphReport> {
+    let before = rss_bytes();
+    let mut sim = dam_break_3d(particles)?;
+    for _ in 0..2 {
+        let dt = sim.dt();
+        sim.step_once(dt)?;
+    }
+    let after = rss_bytes();
+    let start = Instant::now();
+    for _ in 0..steps {
+        let dt = sim.dt();
+        sim.step_once(dt)?;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let d = sim.parts[0].describe();
+    let walls = d
+        .iter()
+        .filter(|x| x.kind == "walls")
+        .map(|x| x.count)
+        .sum();
+    Ok(SphReport {
+        liquid: sim.item_count(),
+        walls,
+        steps,
+        seconds,
+        mean_neighbours: sim.mean_neighbours().unwrap_or(0.0),
+        bytes_estimated: sim.memory_bytes(),
+        rss_growth: before.zip(after).map(|(b, a)| a.saturating_sub(b)),
+        threads: rayon::current_num_threads(),
+    })
+}

@@ -1,0 +1,197 @@
+//! Accuracy against cost: a scene run at several resolutions, its error against the scene's
+//! `[[reference]]` data and the wall time of each run.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+
+use crate::output::{CsvSeries, PlotSpec, Series, SeriesStyle, plot_png};
+use crate::scene::{self, schema::Reference};
+
+/// One resolution of a study.
+#[derive(Debug, Clone)]
+pub struct Level {
+    pub spacing: f64,
+    pub particles: usize,
+    pub error: f64,
+    pub wall_seconds: f64,
+    pub steps: u64,
+}
+
+/// Mean relative deviation |sim − ref| / |ref| over the reference points inside the window,
+/// the simulated column interpolated linearly in time. None if no point is covered.
+pub fn reference_error(series: &CsvSeries, reference: &Reference) -> Option<f64> {
+    let t = series.column("time")?;
+    let y = series.column(&reference.column)?;
+    let (lo, hi) = match reference.window.as_deref() {
+        Some([a, b]) => (*a, *b),
+        _ => (f64::NEG_INFINITY, f64::INFINITY),
+    };
+    let mut sum = 0.0;
+    let mut n = 0;
+    for (&tr, &yr) in reference.time.iter().zip(&reference.value) {
+        if tr < lo || tr > hi {
+            continue;
+        }
+        let ys = interpolate(&t, &y, tr)?;
+        sum += ((ys - yr) / yr).abs();
+        n += 1;
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// Linear interpolation of (t, y) at `at`; None outside the sampled range.
+pub fn interpolate(t: &[f64], y: &[f64], at: f64) -> Option<f64> {
+    let k = t.partition_point(|&x| x < at);
+    if k == 0 {
+        return (t.first() == Some(&at)).then(|| y[0]);
+    }
+    if k >= t.len() {
+        return None;
+    }
+    let (t0, t1) = (t[k - 1], t[k]);
+    let w = if t1 > t0 { (at - t0) / (t1 - t0) } else { 0.0 };
+    Some(y[k - 1] + w * (y[k] - y[k - 1]))
+}
+
+/// Runs the scene at its spacing and `levels − 1` coarser ones (each `ratio` times the
+/// previous), coarsest first, and writes convergence.csv and convergence.png into `out`.
+pub fn study(
+    path: &Path,
+    overrides: &[String],
+    levels: usize,
+    ratio: f64,
+    out: &Path,
+    verbose: bool,
+) -> Result<Vec<Level>> {
+    if levels == 0 || ratio <= 1.0 {
+        bail!("--levels must be at least 1 and --ratio above 1");
+    }
+    let base = scene::load(path, overrides)?;
+    let Some(sph) = &base.sph else {
+        bail!("{}: the scene has no [sph] table to refine", path.display())
+    };
+    if base.references.is_empty() {
+        bail!(
+            "{}: the scene has no [[reference]] data to measure the error against; add one",
+            path.display()
+        );
+    }
+    let mut table = Vec::new();
+    for k in (0..levels).rev() {
+        let spacing = sph.spacing * ratio.powi(k as i32);
+        let mut set = overrides.to_vec();
+        set.push(format!("sph.spacing={spacing:e}"));
+        set.push("output.vtk=false".into());
+        let scene = scene::load(path, &set)?;
+        let dir = out.join(format!("dx_{spacing:.4e}"));
+        let mut sim = scene::build(&scene, dir);
+        let particles = sim.item_count();
+        if verbose {
+            eprintln!("level dx = {spacing:.4e} m: {particles} particles");
+        }
+        let started = Instant::now();
+        let summary = sim
+            .run()
+            .with_context(|| format!("run at dx = {spacing:e}"))?;
+        let wall_seconds = started.elapsed().as_secs_f64();
+        let series = sim
+            .probe_series
+            .as_ref()
+            .context("the scene has no probes")?;
+        let errors: Vec<f64> = scene
+            .references
+            .iter()
+            .filter_map(|r| reference_error(series, r))
+            .collect();
+        if errors.is_empty() {
+            bail!("no reference point is covered by the probes (check [[reference]] column names)");
+        }
+        let error = errors.iter().sum::<f64>() / errors.len() as f64;
+        table.push(Level {
+            spacing,
+            particles,
+            error,
+            wall_seconds,
+            steps: summary.steps,
+        });
+    }
+    let mut csv = CsvSeries::new(["spacing", "particles", "error", "wall_seconds", "steps"]);
+    for l in &table {
+        csv.push(vec![
+            l.spacing,
+            l.particles as f64,
+            l.error,
+            l.wall_seconds,
+            l.steps as f64,
+        ])
+        .expect("five columns");
+    }
+    std::fs::create_dir_all(out)?;
+    csv.write(&out.join("convergence.csv"))?;
+    let title = format!(
+        "{}: error against reference",
+        path.file_stem()
+            .map_or("scene".into(), |s| s.to_string_lossy())
+    );
+    plot_png(
+        &out.join("convergence.png"),
+        &PlotSpec {
+            title: title.clone(),
+            x_label: "particle spacing dx [m]".into(),
+            y_label: "mean relative error".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![Series {
+                label: "error".into(),
+                points: table.iter().map(|l| (l.spacing, l.error)).collect(),
+                style: SeriesStyle::LineMarkers,
+            }],
+        },
+        900,
+        600,
+    )?;
+    plot_png(
+        &out.join("convergence_cost.png"),
+        &PlotSpec {
+            title: format!("{title}: cost"),
+            x_label: "wall time [s]".into(),
+            y_label: "mean relative error".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![Series {
+                label: "error".into(),
+                points: table.iter().map(|l| (l.wall_seconds, l.error)).collect(),
+                style: SeriesStyle::LineMarkers,
+            }],
+        },
+        900,
+        600,
+    )?;
+    Ok(table)
+}
+
+/// The study as an aligned text table, with the observed order between levels.
+pub fn format_table(table: &[Level]) -> String {
+    let mut s = format!(
+        "{:>12} {:>10} {:>12} {:>8} {:>10} {:>8}\n",
+        "dx [m]", "particles", "error", "order", "wall [s]", "steps"
+    );
+    for (i, l) in table.iter().enumerate() {
+        let order = if i > 0 {
+            let p = &table[i - 1];
+            format!(
+                "{:.2}",
+                (p.error / l.error).ln() / (p.spacing / l.spacing).ln()
+            )
+        } else {
+            "-".into()
+        };
+        s += &format!(
+            "{:>12.4e} {:>10} {:>12.4e} {:>8} {:>10.2} {:>8}\n",
+            l.spacing, l.particles, l.error, order, l.wall_seconds, l.steps
+        );
+    }
+    s
+}

@@ -1,0 +1,4 @@
+//! Geometry: particle lattices and cell lists.
+
+pub mod cells;
+pub mod lattice;

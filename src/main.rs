@@ -1,0 +1,269 @@
+//! The `rupture` command line.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::Ordering;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+use rupture::scene;
+use rupture::sim::Simulation;
+
+#[derive(Parser)]
+#[command(
+    name = "rupture",
+    version,
+    about = "Explicit dynamics for fluid–structure interaction with fracture"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene.
+    Run {
+        scene: PathBuf,
+        /// Output folder (default: [output] dir, else out/<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scene key, e.g. --set run.end_time=0.5 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Continue from a checkpoint written by an earlier run of the same scene.
+        #[arg(long)]
+        restart: Option<PathBuf>,
+        /// No progress output.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Validate a scene and print what it would build, without running it.
+    Check {
+        scene: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Version, features and threads.
+    Info,
+    /// Run a scene at several resolutions: error against its [[reference]] data vs wall time.
+    Convergence {
+        scene: PathBuf,
+        /// Number of resolutions: the scene's spacing and `levels - 1` coarser ones (×ratio each).
+        #[arg(long, default_value_t = 3)]
+        levels: usize,
+        /// Spacing ratio between levels.
+        #[arg(long, default_value_t = 2.0)]
+        ratio: f64,
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Measure throughput: SPH particle-steps/s and pair interactions/s on a 3-D dam break.
+    Bench {
+        /// Liquid particles (approximate).
+        #[arg(long, default_value_t = 100_000)]
+        particles: usize,
+        /// Timed steps.
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+        /// Worker threads (0: every core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting the worker threads")
+}
+
+fn dispatch(cmd: Command) -> Result<()> {
+    match cmd {
+        Command::Run {
+            scene: path,
+            out,
+            set,
+            restart,
+            quiet,
+        } => {
+            let scene = scene::load(&path, &set)?;
+            let out_dir = out.unwrap_or_else(|| scene::default_out_dir(&scene));
+            let pool = pool(scene.run.threads)?;
+            pool.install(|| run(&scene, out_dir, restart, !quiet))
+        }
+        Command::Check { scene: path, set } => {
+            let scene = scene::load(&path, &set)?;
+            let mut sim = scene::build(&scene, PathBuf::from("unused"));
+            let pool = pool(scene.run.threads)?;
+            pool.install(|| -> Result<()> {
+                sim.initialise()?;
+                print_plan(&scene, &sim);
+                Ok(())
+            })?;
+            println!("scene is valid: {}", path.display());
+            Ok(())
+        }
+        Command::Info => {
+            println!("rupture {}", env!("CARGO_PKG_VERSION"));
+            println!(
+                "models: weakly-compressible SPH (2-D, 3-D; cubic spline, Wendland C2; linear and Tait EOS)"
+            );
+            println!("threads available: {}", rayon::current_num_threads());
+            println!(
+                "build: {}",
+                if cfg!(debug_assertions) {
+                    "debug"
+                } else {
+                    "release"
+                }
+            );
+            Ok(())
+        }
+        Command::Convergence {
+            scene: path,
+            levels,
+            ratio,
+            out,
+            set,
+        } => {
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from("out").join(format!(
+                    "convergence_{}",
+                    path.file_stem()
+                        .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
+                ))
+            });
+            let table = rupture::convergence::study(&path, &set, levels, ratio, &out, true)?;
+            print!("{}", rupture::convergence::format_table(&table));
+            println!(
+                "written: {}, {}",
+                out.join("convergence.csv").display(),
+                out.join("convergence.png").display()
+            );
+            Ok(())
+        }
+        Command::Bench {
+            particles,
+            steps,
+            threads,
+        } => {
+            let pool = pool(threads)?;
+            let report = pool.install(|| rupture::bench::sph_dam_break_3d(particles, steps))?;
+            print!("{report}");
+            Ok(())
+        }
+    }
+}
+
+fn print_plan(scene: &scene::Scene, sim: &Simulation) {
+    println!("scene {} ({}-D)", scene.file, scene.run.dimension);
+    println!("parts and interactions built:");
+    for p in &sim.parts {
+        for d in p.describe() {
+            println!(
+                "  {:<16} {:<8} {:>10} particles  {}",
+                d.name, d.kind, d.count, d.detail
+            );
+        }
+    }
+    for it in &scene.interactions {
+        match it {
+            scene::schema::Interaction::Gravity(g) => {
+                println!(
+                    "  gravity          body     acceleration {:?} m/s² on {}",
+                    g.acceleration,
+                    g.parts
+                        .as_ref()
+                        .map_or("all SPH parts".to_string(), |p| p.join(", "))
+                )
+            }
+        }
+    }
+    let dt = sim.dt();
+    let steps = (scene.run.end_time / dt).ceil();
+    println!(
+        "stable step: {dt:.4e} s (cfl {}); about {steps:.0} steps to t = {} s",
+        scene.run.cfl, scene.run.end_time
+    );
+    println!(
+        "memory: about {:.1} MiB; work: about {:.3e} particle-steps",
+        sim.memory_bytes() as f64 / (1024.0 * 1024.0),
+        steps * sim.item_count() as f64
+    );
+    println!(
+        "frames every {} s ({} frames); probes every {} s",
+        scene.run.output_interval,
+        (scene.run.end_time / scene.run.output_interval).floor() as u64 + 1,
+        sim.probe_interval
+    );
+}
+
+fn run(
+    scene: &scene::Scene,
+    out_dir: PathBuf,
+    restart: Option<PathBuf>,
+    progress: bool,
+) -> Result<()> {
+    let mut sim = scene::build(scene, out_dir.clone());
+    sim.progress = progress;
+    let flag = sim.interrupt.clone();
+    // A second Ctrl-C while the checkpoint is written still ends the process.
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+    if let Some(ck) = &restart {
+        sim.restore(ck)?;
+        eprintln!("restarted from {} at t = {:e} s", ck.display(), sim.time());
+    } else {
+        sim.initialise()?;
+    }
+    if progress {
+        print_plan(scene, &sim);
+        println!("output: {}", out_dir.display());
+    }
+    match sim.run() {
+        Ok(s) => {
+            println!(
+                "done: t = {:.6e} s in {} steps, {:.2} s wall, {:.3e} particle-steps/s, {} frames",
+                s.time,
+                s.steps,
+                s.wall.as_secs_f64(),
+                s.item_steps as f64 / s.wall.as_secs_f64().max(1e-9),
+                s.frames
+            );
+            println!("wall time per phase:");
+            let total = s.wall.as_secs_f64().max(1e-9);
+            for (name, d) in s.timers.rows() {
+                println!(
+                    "  {name:<20} {:>9.3} s  {:>5.1} %",
+                    d.as_secs_f64(),
+                    100.0 * d.as_secs_f64() / total
+                );
+            }
+            println!(
+                "output: {}/frames.pvd (open in ParaView), probes.csv, globals.csv",
+                out_dir.display()
+            );
+            Ok(())
+        }
+        Err(e) => Err(e.into()),
+    }
+}

@@ -1,0 +1,36 @@
+//! The input: a typed TOML scene, validated with file:line:col errors, `--set` overrides.
+
+pub mod keypath;
+pub mod load;
+pub mod overrides;
+pub mod schema;
+pub mod validate;
+
+pub use load::{SceneError, load, parse};
+pub use schema::Scene;
+
+use std::path::PathBuf;
+
+use crate::sim::Simulation;
+
+/// Turns a validated scene into a simulation holding exactly the parts it asks for.
+pub fn build(scene: &Scene, out_dir: PathBuf) -> Simulation {
+    let mut parts: Vec<Box<dyn crate::sim::part::Part>> = Vec::new();
+    if let Some(sph) = crate::sph::build::build(scene) {
+        parts.push(sph);
+    }
+    Simulation::new(scene, parts, out_dir)
+}
+
+/// The default output folder of a scene: `[output] dir`, else `out/<file stem>`.
+pub fn default_out_dir(scene: &Scene) -> PathBuf {
+    match &scene.output.dir {
+        Some(d) => PathBuf::from(d),
+        None => {
+            let stem = std::path::Path::new(&scene.file)
+                .file_stem()
+                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from("out").join(stem)
+        }
+    }
+}

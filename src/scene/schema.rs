@@ -1,0 +1,377 @@
+//! The typed scene: one struct per table of the TOML file. All quantities are SI.
+//!
+//! Every optional physics effect is an `Option` or an entry the user wrote; what is absent is
+//! not built. Defaults are documented in README.md ("Scene reference").
+
+use serde::Deserialize;
+
+/// `[run]`: clock, output schedule and domain.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Run {
+    /// 2 or 3: every vector in the scene has this many components.
+    pub dimension: usize,
+    /// Simulated time to reach [s].
+    pub end_time: f64,
+    /// Courant number of the explicit step.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Interval between VTK frames [s].
+    pub output_interval: f64,
+    /// Interval between rows of probes.csv and globals.csv [s]; default: output_interval / 10.
+    #[serde(default)]
+    pub probe_interval: Option<f64>,
+    /// Worker threads; 0 uses every core.
+    #[serde(default)]
+    pub threads: usize,
+    /// Box a particle must stay in; default: the bounding box of the initial particles grown
+    /// by a quarter of its size plus two kernel supports on every non-periodic side.
+    #[serde(default)]
+    pub domain: Option<BoxSpec>,
+    /// Periodic axes (need `domain`).
+    #[serde(default)]
+    pub periodic: Vec<Axis>,
+    /// Interval between checkpoints [s]; none if absent (Ctrl-C still writes one).
+    #[serde(default)]
+    pub checkpoint_interval: Option<f64>,
+    /// A step below this stops the run as collapsed [s]; default: 1e-6 × the initial step.
+    #[serde(default)]
+    pub min_dt: Option<f64>,
+}
+
+fn default_cfl() -> f64 {
+    0.25
+}
+
+/// An axis-aligned box.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// A face of a box: `"-x"`, `"+y"`, ...
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+pub enum Face {
+    #[serde(rename = "-x")]
+    MinusX,
+    #[serde(rename = "+x")]
+    PlusX,
+    #[serde(rename = "-y")]
+    MinusY,
+    #[serde(rename = "+y")]
+    PlusY,
+    #[serde(rename = "-z")]
+    MinusZ,
+    #[serde(rename = "+z")]
+    PlusZ,
+}
+
+impl Face {
+    /// (axis, side) with side 0 for the minimum face and 1 for the maximum face.
+    pub fn axis_side(self) -> (usize, usize) {
+        match self {
+            Face::MinusX => (0, 0),
+            Face::PlusX => (0, 1),
+            Face::MinusY => (1, 0),
+            Face::PlusY => (1, 1),
+            Face::MinusZ => (2, 0),
+            Face::PlusZ => (2, 1),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelKind {
+    #[default]
+    CubicSpline,
+    WendlandC2,
+}
+
+/// `[sph]`: the numerics shared by every SPH part (they form one particle system).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sph {
+    /// Initial particle spacing dx [m].
+    pub spacing: f64,
+    /// h / dx.
+    #[serde(default = "default_smoothing_ratio")]
+    pub smoothing_ratio: f64,
+    #[serde(default)]
+    pub kernel: KernelKind,
+    /// Monaghan artificial viscosity, linear term.
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+    /// Monaghan artificial viscosity, quadratic (shock) term.
+    #[serde(default)]
+    pub beta: f64,
+    /// δ of the density-diffusion term (Fourtakas' hydrostatic-corrected form); off if absent.
+    #[serde(default)]
+    pub density_diffusion: Option<f64>,
+    /// Pressure floor [Pa]; none if absent.
+    #[serde(default)]
+    pub cavitation_pressure: Option<f64>,
+}
+
+fn default_smoothing_ratio() -> f64 {
+    1.3
+}
+
+fn default_alpha() -> f64 {
+    0.02
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EosKind {
+    #[default]
+    Linear,
+    Tait,
+}
+
+/// `[[material]]` with `kind = "liquid"`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Liquid {
+    pub name: String,
+    /// Reference density ρ0 [kg/m³].
+    pub density: f64,
+    /// Reference sound speed c0 [m/s].
+    pub sound_speed: f64,
+    #[serde(default)]
+    pub eos: EosKind,
+    /// Tait exponent γ.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// p0 of the linear EOS p = p0 + c0²(ρ − ρ0) [Pa].
+    #[serde(default)]
+    pub background_pressure: f64,
+    /// Kinematic viscosity ν [m²/s] (laminar term of Morris et al.); none if absent.
+    #[serde(default)]
+    pub viscosity: Option<f64>,
+}
+
+fn default_gamma() -> f64 {
+    7.0
+}
+
+#[derive(Debug, Clone)]
+pub enum Material {
+    Liquid(Liquid),
+}
+
+impl Material {
+    pub fn name(&self) -> &str {
+        match self {
+            Material::Liquid(l) => &l.name,
+        }
+    }
+}
+
+/// Where a part's particles are: `region.box = { min, max }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    #[serde(rename = "box")]
+    pub box_: BoxSpec,
+}
+
+/// `[[part]]` with `kind = "sph"`: a block of liquid.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphPart {
+    pub name: String,
+    pub material: String,
+    pub region: Region,
+    /// Pressure of the block [Pa]; with `hydrostatic`, the pressure at its free surface.
+    #[serde(default)]
+    pub initial_pressure: f64,
+    /// Add ρ0 g depth (needs a gravity interaction acting on this part).
+    #[serde(default)]
+    pub hydrostatic: bool,
+    /// Initial velocity [m/s].
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+/// `[[part]]` with `kind = "walls"`: boundary particles (Adami dummy particles).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallsPart {
+    pub name: String,
+    /// A tank around this (inner) box, `layers` thick, without the faces listed in `open`.
+    #[serde(default)]
+    pub tank: Option<BoxSpec>,
+    #[serde(default)]
+    pub open: Vec<Face>,
+    /// A solid block filling this box (a piston, an obstacle).
+    #[serde(default)]
+    pub block: Option<BoxSpec>,
+    #[serde(default = "default_layers")]
+    pub layers: usize,
+    /// Prescribed constant velocity [m/s]; the walls move with it.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+fn default_layers() -> usize {
+    3
+}
+
+#[derive(Debug, Clone)]
+pub enum Part {
+    Sph(SphPart),
+    Walls(WallsPart),
+}
+
+impl Part {
+    pub fn name(&self) -> &str {
+        match self {
+            Part::Sph(p) => &p.name,
+            Part::Walls(p) => &p.name,
+        }
+    }
+}
+
+/// `[[interaction]]` with `kind = "gravity"`: a uniform body acceleration.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gravity {
+    /// [m/s²]
+    pub acceleration: Vec<f64>,
+    /// Parts it acts on; all SPH parts if absent.
+    #[serde(default)]
+    pub parts: Option<Vec<String>>,
+}
+
+#[derive(Debug, Clone)]
+pub enum Interaction {
+    Gravity(Gravity),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    Pressure,
+    Density,
+    Velocity,
+}
+
+/// `[[probe]]` with `kind = "point"`: Shepard-interpolated fluid quantity at a point.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointProbe {
+    pub name: String,
+    pub position: Vec<f64>,
+    pub quantity: Quantity,
+}
+
+/// `[[probe]]` with `kind = "front"`: the largest coordinate of the liquid along an axis.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrontProbe {
+    pub name: String,
+    pub axis: Axis,
+    /// SPH parts counted; all if absent.
+    #[serde(default)]
+    pub parts: Option<Vec<String>>,
+}
+
+/// `[[probe]]` with `kind = "wall_force"`: the force the liquid exerts on a walls part [N, or
+/// N/m in 2-D].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallForceProbe {
+    pub name: String,
+    pub part: String,
+}
+
+#[derive(Debug, Clone)]
+pub enum Probe {
+    Point(PointProbe),
+    Front(FrontProbe),
+    WallForce(WallForceProbe),
+}
+
+impl Probe {
+    pub fn name(&self) -> &str {
+        match self {
+            Probe::Point(p) => &p.name,
+            Probe::Front(p) => &p.name,
+            Probe::WallForce(p) => &p.name,
+        }
+    }
+}
+
+/// `[[reference]]`: data a probe column is compared with (convergence studies, tests).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reference {
+    /// A column of probes.csv, e.g. `front` or `wall.y`.
+    pub column: String,
+    pub time: Vec<f64>,
+    pub value: Vec<f64>,
+    /// Only reference points with time in [window[0], window[1]] count.
+    #[serde(default)]
+    pub window: Option<Vec<f64>>,
+    /// Where the data come from.
+    #[serde(default)]
+    pub source: Option<String>,
+}
+
+/// `[output]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Output folder; default `out/<scene name>`.
+    #[serde(default)]
+    pub dir: Option<String>,
+    /// Write VTK frames (probes and globals are always written).
+    #[serde(default = "yes")]
+    pub vtk: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// A whole scene, validated.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// File the scene came from (for messages and default output folders).
+    pub file: String,
+    pub run: Run,
+    pub sph: Option<Sph>,
+    pub materials: Vec<Material>,
+    pub parts: Vec<Part>,
+    pub interactions: Vec<Interaction>,
+    pub probes: Vec<Probe>,
+    pub references: Vec<Reference>,
+    pub output: Output,
+}
+
+impl Scene {
+    pub fn material(&self, name: &str) -> Option<&Material> {
+        self.materials.iter().find(|m| m.name() == name)
+    }
+
+    pub fn part(&self, name: &str) -> Option<&Part> {
+        self.parts.iter().find(|p| p.name() == name)
+    }
+}

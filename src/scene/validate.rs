@@ -1,0 +1,444 @@
+//! Impossible values: each check names the key, what was expected and the fix.
+
+use super::keypath::KeyPath;
+use super::load::{SceneError, Source};
+use super::schema::*;
+
+/// Largest Courant number accepted: the kick–drift–kick step on h/(c + |v|) loses stability
+/// well before 1; 0.5 leaves margin for the viscous and force limits.
+pub const CFL_MAX: f64 = 0.5;
+
+pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
+    let root = KeyPath::default();
+    let run = root.key("run");
+    let dim = s.run.dimension;
+    if dim != 2 && dim != 3 {
+        return Err(src.error(
+            &run.key("dimension"),
+            format!("dimension = {dim}"),
+            "write dimension = 2 or 3",
+        ));
+    }
+    positive(
+        src,
+        &run.key("end_time"),
+        s.run.end_time,
+        "the simulated time in s, e.g. end_time = 1.0",
+    )?;
+    positive(
+        src,
+        &run.key("output_interval"),
+        s.run.output_interval,
+        "the time between frames in s",
+    )?;
+    if let Some(p) = s.run.probe_interval {
+        positive(
+            src,
+            &run.key("probe_interval"),
+            p,
+            "the time between probe rows in s",
+        )?;
+    }
+    if let Some(c) = s.run.checkpoint_interval {
+        positive(
+            src,
+            &run.key("checkpoint_interval"),
+            c,
+            "the time between checkpoints in s",
+        )?;
+    }
+    if let Some(m) = s.run.min_dt {
+        positive(
+            src,
+            &run.key("min_dt"),
+            m,
+            "the smallest acceptable step in s, or remove the key",
+        )?;
+    }
+    if !(s.run.cfl > 0.0 && s.run.cfl <= CFL_MAX) {
+        return Err(src.error(
+            &run.key("cfl"),
+            format!(
+                "cfl = {} is outside the stable range (0, {CFL_MAX}]",
+                s.run.cfl
+            ),
+            "use cfl = 0.2 to 0.3",
+        ));
+    }
+    if let Some(d) = &s.run.domain {
+        boxed(src, &run.key("domain"), d, dim)?;
+    }
+    for (i, a) in s.run.periodic.iter().enumerate() {
+        if a.index() >= dim {
+            return Err(src.error(
+                &run.key("periodic").index(i),
+                format!("axis {a:?} does not exist in {dim}-D"),
+                "list only axes of the scene's dimension",
+            ));
+        }
+        if s.run.domain.is_none() {
+            return Err(src.error(
+                &run.key("periodic"),
+                "periodic axes need the period",
+                "add run.domain = { min = [...], max = [...] }: its size along a periodic axis is the period",
+            ));
+        }
+    }
+
+    for (i, m) in s.materials.iter().enumerate() {
+        let p = root.key("material").index(i);
+        if s.materials[..i].iter().any(|o| o.name() == m.name()) {
+            return Err(src.error(
+                &p.key("name"),
+                format!("a second material named `{}`", m.name()),
+                "give each material its own name",
+            ));
+        }
+        match m {
+            Material::Liquid(l) => {
+                positive(
+                    src,
+                    &p.key("density"),
+                    l.density,
+                    "the reference density in kg/m³, e.g. density = 1000.0",
+                )?;
+                positive(
+                    src,
+                    &p.key("sound_speed"),
+                    l.sound_speed,
+                    "the sound speed in m/s, e.g. sound_speed = 1450.0",
+                )?;
+                if l.eos == EosKind::Tait && l.gamma <= 1.0 {
+                    return Err(src.error(
+                        &p.key("gamma"),
+                        format!("gamma = {} must exceed 1", l.gamma),
+                        "use gamma = 7.0 for water",
+                    ));
+                }
+                if let Some(nu) = l.viscosity
+                    && !(nu.is_finite() && nu >= 0.0)
+                {
+                    return Err(src.error(
+                        &p.key("viscosity"),
+                        format!("viscosity = {nu}"),
+                        "give the kinematic viscosity in m²/s, e.g. 1.0e-6 for water",
+                    ));
+                }
+            }
+        }
+    }
+
+    let has_sph = s.parts.iter().any(|p| matches!(p, Part::Sph(_)));
+    match (&s.sph, has_sph) {
+        (None, true) => {
+            return Err(src.error(
+                &root,
+                "the scene has SPH parts but no [sph] table",
+                "add [sph] with spacing = <particle spacing in m>",
+            ));
+        }
+        (Some(_), false) => {
+            return Err(src.error(
+                &root.key("sph"),
+                "[sph] is given but no part has kind = \"sph\"",
+                "remove [sph] or add an SPH part",
+            ));
+        }
+        _ => {}
+    }
+    if let Some(sph) = &s.sph {
+        let p = root.key("sph");
+        positive(
+            src,
+            &p.key("spacing"),
+            sph.spacing,
+            "the particle spacing in m",
+        )?;
+        if !(sph.smoothing_ratio >= 0.8 && sph.smoothing_ratio <= 3.0) {
+            return Err(src.error(
+                &p.key("smoothing_ratio"),
+                format!(
+                    "h/dx = {} (h ≤ 0 or far outside the usual range)",
+                    sph.smoothing_ratio
+                ),
+                "use smoothing_ratio = 1.3 (cubic spline) or 1.5–2 (Wendland)",
+            ));
+        }
+        nonneg(src, &p.key("alpha"), sph.alpha, "use alpha = 0.01–0.1")?;
+        nonneg(
+            src,
+            &p.key("beta"),
+            sph.beta,
+            "use beta = 0 (smooth flows) or 1–2 (shocks)",
+        )?;
+        if let Some(d) = sph.density_diffusion
+            && !(0.0..=1.0).contains(&d)
+        {
+            return Err(src.error(
+                &p.key("density_diffusion"),
+                format!("delta = {d}"),
+                "use density_diffusion = 0.1",
+            ));
+        }
+        if let Some(pc) = sph.cavitation_pressure
+            && !pc.is_finite()
+        {
+            return Err(src.error(
+                &p.key("cavitation_pressure"),
+                "not a finite pressure",
+                "give the pressure floor in Pa, e.g. 0.0",
+            ));
+        }
+    }
+
+    for (i, part) in s.parts.iter().enumerate() {
+        let p = root.key("part").index(i);
+        if s.parts[..i].iter().any(|o| o.name() == part.name()) {
+            return Err(src.error(
+                &p.key("name"),
+                format!("a second part named `{}`", part.name()),
+                "give each part its own name",
+            ));
+        }
+        match part {
+            Part::Sph(sp) => {
+                match s.material(&sp.material) {
+                    Some(Material::Liquid(_)) => {}
+                    None => {
+                        let known: Vec<_> =
+                            s.materials.iter().map(|m| m.name().to_string()).collect();
+                        return Err(src.error(
+                            &p.key("material"),
+                            format!("no material named `{}`", sp.material),
+                            if known.is_empty() {
+                                "add a [[material]] with kind = \"liquid\" and this name"
+                                    .to_string()
+                            } else {
+                                format!("use one of: {}", known.join(", "))
+                            },
+                        ));
+                    }
+                }
+                let bp = p.key("region").key("box");
+                boxed(src, &bp, &sp.region.box_, dim)?;
+                let dx = s.sph.as_ref().map_or(1.0, |x| x.spacing);
+                if sp
+                    .region
+                    .box_
+                    .min
+                    .iter()
+                    .zip(&sp.region.box_.max)
+                    .any(|(a, b)| b - a < dx * 0.999)
+                {
+                    return Err(src.error(&bp, format!("the region is thinner than one particle spacing ({dx} m): it holds no particle"), "enlarge the box or reduce sph.spacing"));
+                }
+                if let Some(v) = &sp.velocity {
+                    vector(src, &p.key("velocity"), v, dim)?;
+                }
+                if sp.hydrostatic && !gravity_acts_on(s, &sp.name) {
+                    return Err(src.error(
+                        &p.key("hydrostatic"),
+                        "hydrostatic = true but no gravity acts on this part",
+                        "add [[interaction]] kind = \"gravity\", or remove hydrostatic",
+                    ));
+                }
+            }
+            Part::Walls(w) => {
+                match (&w.tank, &w.block) {
+                    (Some(b), None) => boxed(src, &p.key("tank"), b, dim)?,
+                    (None, Some(b)) => boxed(src, &p.key("block"), b, dim)?,
+                    _ => {
+                        return Err(src.error(&p, "a walls part needs exactly one of `tank` and `block`", "write tank = { min = [...], max = [...] } (walls around a box) or block = {...} (a solid box)"));
+                    }
+                }
+                if w.block.is_some() && !w.open.is_empty() {
+                    return Err(src.error(
+                        &p.key("open"),
+                        "`open` applies to a tank, not a block",
+                        "remove open",
+                    ));
+                }
+                for (k, f) in w.open.iter().enumerate() {
+                    if f.axis_side().0 >= dim {
+                        return Err(src.error(
+                            &p.key("open").index(k),
+                            format!("face {f:?} does not exist in {dim}-D"),
+                            "list faces of the scene's dimension",
+                        ));
+                    }
+                }
+                if let Some(sph) = &s.sph {
+                    let need = (2.0 * sph.smoothing_ratio).ceil() as usize;
+                    if w.tank.is_some() && w.layers < need {
+                        return Err(src.error(
+                            &p.key("layers"),
+                            format!(
+                                "{} layers do not fill the kernel support 2h = {:.2} dx",
+                                w.layers,
+                                2.0 * sph.smoothing_ratio
+                            ),
+                            format!("use layers = {need} or more"),
+                        ));
+                    }
+                } else {
+                    return Err(src.error(
+                        &p,
+                        "walls act on SPH particles but the scene has none",
+                        "add an SPH part and [sph], or remove the walls",
+                    ));
+                }
+                if let Some(v) = &w.velocity {
+                    vector(src, &p.key("velocity"), v, dim)?;
+                }
+            }
+        }
+    }
+
+    for (i, it) in s.interactions.iter().enumerate() {
+        let p = root.key("interaction").index(i);
+        match it {
+            Interaction::Gravity(g) => {
+                vector(src, &p.key("acceleration"), &g.acceleration, dim)?;
+                if let Some(names) = &g.parts {
+                    for (k, n) in names.iter().enumerate() {
+                        if !matches!(s.part(n), Some(Part::Sph(_))) {
+                            return Err(src.error(
+                                &p.key("parts").index(k),
+                                format!("no SPH part named `{n}`"),
+                                "name SPH parts of this scene",
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    for (i, pr) in s.probes.iter().enumerate() {
+        let p = root.key("probe").index(i);
+        if s.probes[..i].iter().any(|o| o.name() == pr.name()) {
+            return Err(src.error(
+                &p.key("name"),
+                format!("a second probe named `{}`", pr.name()),
+                "give each probe its own name",
+            ));
+        }
+        if !has_sph {
+            return Err(src.error(
+                &p,
+                "this probe reads SPH particles but the scene has none",
+                "remove the probe",
+            ));
+        }
+        match pr {
+            Probe::Point(pp) => vector(src, &p.key("position"), &pp.position, dim)?,
+            Probe::Front(f) => {
+                if f.axis.index() >= dim {
+                    return Err(src.error(
+                        &p.key("axis"),
+                        format!("axis {:?} does not exist in {dim}-D", f.axis),
+                        "use x or y (or z in 3-D)",
+                    ));
+                }
+                if let Some(names) = &f.parts {
+                    for (k, n) in names.iter().enumerate() {
+                        if !matches!(s.part(n), Some(Part::Sph(_))) {
+                            return Err(src.error(
+                                &p.key("parts").index(k),
+                                format!("no SPH part named `{n}`"),
+                                "name SPH parts of this scene",
+                            ));
+                        }
+                    }
+                }
+            }
+            Probe::WallForce(w) => {
+                if !matches!(s.part(&w.part), Some(Part::Walls(_))) {
+                    return Err(src.error(
+                        &p.key("part"),
+                        format!("no walls part named `{}`", w.part),
+                        "name a part with kind = \"walls\"",
+                    ));
+                }
+            }
+        }
+    }
+
+    for (i, r) in s.references.iter().enumerate() {
+        let p = root.key("reference").index(i);
+        if r.time.is_empty() || r.time.len() != r.value.len() {
+            return Err(src.error(
+                &p.key("value"),
+                format!("{} times but {} values", r.time.len(), r.value.len()),
+                "give one value per time (and at least one)",
+            ));
+        }
+        if let Some(w) = &r.window
+            && (w.len() != 2 || w[0] > w[1])
+        {
+            return Err(src.error(
+                &p.key("window"),
+                "expected [t_start, t_end] with t_start ≤ t_end",
+                "write window = [0.1, 0.65]",
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn gravity_acts_on(s: &Scene, part: &str) -> bool {
+    s.interactions.iter().any(|i| match i {
+        Interaction::Gravity(g) => g
+            .parts
+            .as_ref()
+            .is_none_or(|ps| ps.iter().any(|p| p == part)),
+    })
+}
+
+fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(src.error(path, format!("{v} must be positive"), fix))
+    }
+}
+
+fn nonneg(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(src.error(path, format!("{v} must be zero or positive"), fix))
+    }
+}
+
+fn vector(src: &Source, path: &KeyPath, v: &[f64], dim: usize) -> Result<(), SceneError> {
+    if v.len() != dim {
+        return Err(src.error(
+            path,
+            format!("{} components in a {dim}-D scene", v.len()),
+            format!("give {dim} components"),
+        ));
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(src.error(path, "a component is not finite", "give finite numbers"));
+    }
+    Ok(())
+}
+
+fn boxed(src: &Source, path: &KeyPath, b: &BoxSpec, dim: usize) -> Result<(), SceneError> {
+    vector(src, &path.key("min"), &b.min, dim)?;
+    vector(src, &path.key("max"), &b.max, dim)?;
+    for k in 0..dim {
+        if b.max[k] <= b.min[k] {
+            return Err(src.error(
+                &path.key("max").index(k),
+                format!(
+                    "empty box: max[{k}] = {} is not above min[{k}] = {}",
+                    b.max[k], b.min[k]
+                ),
+                "make every max component larger than the min component",
+            ));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,108 @@
+//! What the driver asks of a part, phase by phase.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use crate::scene::schema::Probe;
+
+/// Why a run cannot go on, with the particles (or elements) at fault.
+#[derive(Debug, Clone)]
+pub struct Failure {
+    pub kind: FailureKind,
+    pub message: String,
+    /// Indices (in the part's current order) of the offending items.
+    pub items: Vec<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FailureKind {
+    NotFinite,
+    LeftDomain,
+    StepCollapse,
+    Unphysical,
+}
+
+/// Sums over a part at one instant, reduced in fixed chunks so they do not depend on the
+/// thread count.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Globals {
+    pub kinetic: f64,
+    pub potential: f64,
+    pub mass: f64,
+    pub max_pressure: f64,
+}
+
+/// Wall time spent per phase of the step.
+#[derive(Debug, Clone, Default)]
+pub struct Timers {
+    pub neighbours: Duration,
+    pub walls: Duration,
+    pub forces: Duration,
+    pub update: Duration,
+    pub probes: Duration,
+    pub output: Duration,
+    pub checkpoint: Duration,
+}
+
+impl Timers {
+    /// Adds the time since `start` to one phase and returns now, to chain phases.
+    pub fn lap(slot: &mut Duration, start: Instant) -> Instant {
+        let now = Instant::now();
+        *slot += now - start;
+        now
+    }
+
+    pub fn rows(&self) -> [(&'static str, Duration); 7] {
+        [
+            ("neighbour search", self.neighbours),
+            ("wall extrapolation", self.walls),
+            ("forces", self.forces),
+            ("time update", self.update),
+            ("probes", self.probes),
+            ("output", self.output),
+            ("checkpoint", self.checkpoint),
+        ]
+    }
+}
+
+/// One line of the summary printed before a run (and by `rupture check`).
+#[derive(Debug, Clone)]
+pub struct Description {
+    pub name: String,
+    pub kind: String,
+    pub count: usize,
+    pub detail: String,
+}
+
+/// A body of the scene, advanced by the driver with the global explicit step:
+/// `predict(dt)` (first half kick and drift), `forces()`, `correct(dt)` (second half kick).
+pub trait Part: Send {
+    fn name(&self) -> &str;
+    /// What the part built, one entry per scene part it holds.
+    fn describe(&self) -> Vec<Description>;
+    /// Items advanced each step (particles, elements).
+    fn count(&self) -> usize;
+    fn memory_bytes(&self) -> usize;
+    /// Computes the rates of the initial state.
+    fn init(&mut self, timers: &mut Timers) -> Result<(), Failure>;
+    /// Largest stable step of the current state (safety factor included).
+    fn stable_dt(&self) -> f64;
+    fn predict(&mut self, dt: f64);
+    fn forces(&mut self, timers: &mut Timers) -> Result<(), Failure>;
+    fn correct(&mut self, dt: f64);
+    /// Non-finite values, items outside the domain, unphysical states.
+    fn check(&self) -> Result<(), Failure>;
+    /// The columns this part gives for a probe, or None if the probe is not about it.
+    fn probe(&self, probe: &Probe) -> Option<Vec<(String, f64)>>;
+    fn globals(&self) -> Globals;
+    /// Writes one frame; returns the file names (relative to `dir`) for the .pvd collection.
+    fn write_frame(&self, dir: &Path, frame: usize) -> std::io::Result<Vec<String>>;
+    /// Writes the offending items and the whole state; returns the files written.
+    fn write_failure(&self, dir: &Path, failure: &Failure) -> std::io::Result<Vec<String>>;
+    /// Mean interaction partners per item, for throughput figures (pair interactions/s).
+    fn mean_neighbours(&self) -> Option<f64> {
+        None
+    }
+    fn save(&self) -> Vec<u8>;
+    fn load(&mut self, bytes: &[u8]) -> Result<(), String>;
+}

@@ -1,0 +1,549 @@
+//! The SPH system as a part of the driver: stepping, checks, probes, output, state.
+
+use std::path::Path;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::kernel::Kernel;
+use super::system::System;
+use crate::output::vtk::{Field, FieldData, PointCloud, write_polydata};
+use crate::scene::schema::{Probe, Quantity};
+use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
+
+/// Chunk size of the fixed-order reductions (energies do not depend on the thread count).
+const CHUNK: usize = 4096;
+
+impl<const D: usize, K: Kernel + 'static> System<D, K> {
+    fn wrap_periodic(x: &mut [f64; D], grid: &crate::geom::cells::Grid<D>) {
+        for k in 0..D {
+            if grid.periodic[k] {
+                let l = grid.length[k];
+                let o = grid.origin[k];
+                x[k] = o + (x[k] - o).rem_euclid(l);
+                // rem_euclid may round up to exactly l.
+                if x[k] >= o + l {
+                    x[k] = o;
+                }
+            }
+        }
+    }
+
+    fn to3(x: &[f64; D]) -> [f64; 3] {
+        let mut p = [0.0; 3];
+        p[..D].copy_from_slice(x);
+        p
+    }
+
+    fn liquid_cloud_write(&self, path: &Path, items: Option<&[usize]>) -> std::io::Result<()> {
+        let l = &self.liquid;
+        let idx: Vec<usize> = items.map_or_else(|| (0..l.len()).collect(), |s| s.to_vec());
+        let points: Vec<[f64; 3]> = idx.iter().map(|&i| Self::to3(&l.x[i])).collect();
+        let vel: Vec<[f64; 3]> = idx.iter().map(|&i| Self::to3(&l.v[i])).collect();
+        let acc: Vec<[f64; 3]> = idx.iter().map(|&i| Self::to3(&l.a[i])).collect();
+        let rho: Vec<f64> = idx.iter().map(|&i| l.rho[i]).collect();
+        let p: Vec<f64> = idx.iter().map(|&i| l.p[i]).collect();
+        let fluid: Vec<i32> = idx.iter().map(|&i| l.fluid[i] as i32).collect();
+        let id: Vec<u64> = idx.iter().map(|&i| l.id[i] as u64).collect();
+        let cloud = PointCloud {
+            points: &points,
+            fields: vec![
+                Field::Vector {
+                    name: "velocity",
+                    data: &vel,
+                },
+                Field::Vector {
+                    name: "acceleration",
+                    data: &acc,
+                },
+                Field::Scalar {
+                    name: "density",
+                    data: FieldData::F64(&rho),
+                },
+                Field::Scalar {
+                    name: "pressure",
+                    data: FieldData::F64(&p),
+                },
+                Field::Scalar {
+                    name: "fluid",
+                    data: FieldData::I32(&fluid),
+                },
+                Field::Scalar {
+                    name: "id",
+                    data: FieldData::U64(&id),
+                },
+            ],
+        };
+        write_polydata(path, &cloud)
+    }
+
+    fn wall_cloud_write(&self, path: &Path) -> std::io::Result<()> {
+        let w = &self.wall;
+        let points: Vec<[f64; 3]> = w.x.iter().map(Self::to3).collect();
+        let vel: Vec<[f64; 3]> = w.v.iter().map(Self::to3).collect();
+        let part: Vec<i32> = w.part.iter().map(|&p| p as i32).collect();
+        let id: Vec<u64> = w.id.iter().map(|&i| i as u64).collect();
+        let cloud = PointCloud {
+            points: &points,
+            fields: vec![
+                Field::Vector {
+                    name: "velocity",
+                    data: &vel,
+                },
+                Field::Scalar {
+                    name: "density",
+                    data: FieldData::F64(&w.rho),
+                },
+                Field::Scalar {
+                    name: "pressure",
+                    data: FieldData::F64(&w.p),
+                },
+                Field::Scalar {
+                    name: "part",
+                    data: FieldData::I32(&part),
+                },
+                Field::Scalar {
+                    name: "id",
+                    data: FieldData::U64(&id),
+                },
+            ],
+        };
+        write_polydata(path, &cloud)
+    }
+
+    fn stable_dt_of_state(&self) -> f64 {
+        let h = self.kernel.h();
+        let l = &self.liquid;
+        let (acoustic, force) = (0..l.len())
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|i| {
+                let v2: f64 = l.v[i].iter().map(|x| x * x).sum();
+                let a2: f64 = l.a[i].iter().map(|x| x * x).sum();
+                (h / (l.c[i] + v2.sqrt()), (h / a2.sqrt().max(1e-300)).sqrt())
+            })
+            .reduce(
+                || (f64::INFINITY, f64::INFINITY),
+                |x, y| (x.0.min(y.0), x.1.min(y.1)),
+            );
+        let nu_max = self.props.iter().map(|p| p.nu).fold(0.0, f64::max);
+        let viscous = if nu_max > 0.0 {
+            0.125 * h * h / nu_max
+        } else {
+            f64::INFINITY
+        };
+        (self.params.cfl * acoustic.min(force)).min(viscous)
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct State {
+    dim: usize,
+    x: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    rho: Vec<f64>,
+    drho: Vec<f64>,
+    mass: Vec<f64>,
+    fluid: Vec<u16>,
+    id: Vec<u32>,
+    wall_x: Vec<f64>,
+    wall_v: Vec<f64>,
+    wall_part: Vec<u16>,
+    wall_id: Vec<u32>,
+}
+
+fn flat<const D: usize>(v: &[[f64; D]]) -> Vec<f64> {
+    v.iter().flatten().copied().collect()
+}
+
+fn unflat<const D: usize>(v: &[f64]) -> Vec<[f64; D]> {
+    v.chunks_exact(D)
+        .map(|c| {
+            let mut a = [0.0; D];
+            a.copy_from_slice(c);
+            a
+        })
+        .collect()
+}
+
+impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
+    fn name(&self) -> &str {
+        "sph"
+    }
+
+    fn describe(&self) -> Vec<Description> {
+        let mut out = Vec::new();
+        for (f, pr) in self.props.iter().enumerate() {
+            let n = self
+                .liquid
+                .fluid
+                .iter()
+                .filter(|&&x| x as usize == f)
+                .count();
+            let mut terms = vec![format!("{} liquid", pr.material)];
+            if pr.nu > 0.0 {
+                terms.push(format!("laminar viscosity ν = {:e} m²/s", pr.nu));
+            }
+            if pr.g.iter().any(|&g| g != 0.0) {
+                terms.push(format!("gravity {:?} m/s²", pr.g));
+            }
+            out.push(Description {
+                name: pr.part.clone(),
+                kind: "sph".into(),
+                count: n,
+                detail: terms.join(", "),
+            });
+        }
+        for (k, name) in self.wall_names.iter().enumerate() {
+            let n = self.wall.part.iter().filter(|&&x| x as usize == k).count();
+            out.push(Description {
+                name: name.clone(),
+                kind: "walls".into(),
+                count: n,
+                detail: "dummy particles, Adami pressure extrapolation".into(),
+            });
+        }
+        out
+    }
+
+    fn count(&self) -> usize {
+        self.liquid.len()
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.liquid.len() * super::particles::Liquid::<D>::BYTES_PER_PARTICLE
+            + self.wall.len() * super::particles::Wall::<D>::BYTES_PER_PARTICLE
+            + self.cells_l.memory_bytes()
+            + self.cells_w.memory_bytes()
+            + 8 * self.grid.cell_count()
+    }
+
+    fn init(&mut self, timers: &mut Timers) -> Result<(), Failure> {
+        let l = &mut self.liquid;
+        l.vp.clone_from(&l.v);
+        l.rhop.clone_from(&l.rho);
+        self.check()?;
+        self.forces(timers)
+    }
+
+    fn stable_dt(&self) -> f64 {
+        self.stable_dt_of_state()
+    }
+
+    fn predict(&mut self, dt: f64) {
+        let half = 0.5 * dt;
+        let grid = &self.grid;
+        let l = &mut self.liquid;
+        (
+            l.x.par_iter_mut(),
+            l.v.par_iter_mut(),
+            l.vp.par_iter_mut(),
+            l.a.par_iter(),
+        )
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .for_each(|(x, v, vp, a)| {
+                for k in 0..D {
+                    v[k] += half * a[k];
+                    x[k] += dt * v[k];
+                    vp[k] = v[k] + half * a[k];
+                }
+                Self::wrap_periodic(x, grid);
+            });
+        (
+            l.rho.par_iter_mut(),
+            l.rhop.par_iter_mut(),
+            l.drho.par_iter(),
+        )
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .for_each(|(rho, rhop, d)| {
+                *rho += half * d;
+                *rhop = *rho + half * d;
+            });
+        if self.walls_move {
+            let w = &mut self.wall;
+            w.x.par_iter_mut()
+                .zip(w.v.par_iter())
+                .with_min_len(CHUNK)
+                .for_each(|(x, v)| {
+                    for k in 0..D {
+                        x[k] += dt * v[k];
+                    }
+                    Self::wrap_periodic(x, grid);
+                });
+        }
+    }
+
+    fn forces(&mut self, timers: &mut Timers) -> Result<(), Failure> {
+        let t0 = Instant::now();
+        self.sort();
+        let t1 = Timers::lap(&mut timers.neighbours, t0);
+        self.update_pressure();
+        self.extrapolate_walls();
+        let t2 = Timers::lap(&mut timers.walls, t1);
+        self.rates();
+        Timers::lap(&mut timers.forces, t2);
+        Ok(())
+    }
+
+    fn correct(&mut self, dt: f64) {
+        let half = 0.5 * dt;
+        let l = &mut self.liquid;
+        l.v.par_iter_mut()
+            .zip(l.a.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(v, a)| {
+                for k in 0..D {
+                    v[k] += half * a[k];
+                }
+            });
+        l.rho
+            .par_iter_mut()
+            .zip(l.drho.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(rho, d)| *rho += half * d);
+    }
+
+    fn check(&self) -> Result<(), Failure> {
+        let l = &self.liquid;
+        let bad: Vec<usize> = (0..l.len())
+            .into_par_iter()
+            .filter(|&i| {
+                !(l.rho[i].is_finite()
+                    && l.x[i]
+                        .iter()
+                        .chain(&l.v[i])
+                        .chain(&l.a[i])
+                        .all(|x| x.is_finite())
+                    && l.drho[i].is_finite())
+            })
+            .collect();
+        if !bad.is_empty() {
+            return Err(Failure {
+                kind: FailureKind::NotFinite,
+                message: format!(
+                    "{} liquid particle(s) have non-finite position, velocity, density or rate (first id {})",
+                    bad.len(),
+                    l.id[bad[0]]
+                ),
+                items: bad,
+            });
+        }
+        let (lo, hi, grid) = (self.domain_min, self.domain_max, &self.grid);
+        let out: Vec<usize> = (0..l.len())
+            .into_par_iter()
+            .filter(|&i| {
+                (0..D).any(|k| !grid.periodic[k] && (l.x[i][k] < lo[k] || l.x[i][k] > hi[k]))
+            })
+            .collect();
+        if !out.is_empty() {
+            return Err(Failure {
+                kind: FailureKind::LeftDomain,
+                message: format!(
+                    "{} liquid particle(s) left the domain {:?}–{:?} (first id {} at {:?}); enlarge run.domain or look for a leak in the walls",
+                    out.len(),
+                    lo,
+                    hi,
+                    l.id[out[0]],
+                    l.x[out[0]]
+                ),
+                items: out,
+            });
+        }
+        let neg: Vec<usize> = (0..l.len())
+            .into_par_iter()
+            .filter(|&i| l.rho[i] <= 0.0)
+            .collect();
+        if !neg.is_empty() {
+            return Err(Failure {
+                kind: FailureKind::Unphysical,
+                message: format!(
+                    "{} liquid particle(s) reached zero or negative density (first id {}); lower cfl or set sph.cavitation_pressure",
+                    neg.len(),
+                    l.id[neg[0]]
+                ),
+                items: neg,
+            });
+        }
+        Ok(())
+    }
+
+    fn probe(&self, probe: &Probe) -> Option<Vec<(String, f64)>> {
+        let l = &self.liquid;
+        match probe {
+            Probe::Point(p) => {
+                let mut x = [0.0; D];
+                x.copy_from_slice(&p.position[..D]);
+                Some(match p.quantity {
+                    Quantity::Pressure => vec![(p.name.clone(), self.interpolate(&x, |j| l.p[j]))],
+                    Quantity::Density => {
+                        vec![(p.name.clone(), self.interpolate(&x, |j| l.rhop[j]))]
+                    }
+                    Quantity::Velocity => (0..D)
+                        .map(|k| {
+                            (
+                                format!("{}.{}", p.name, ["x", "y", "z"][k]),
+                                self.interpolate(&x, |j| l.vp[j][k]),
+                            )
+                        })
+                        .collect(),
+                })
+            }
+            Probe::Front(f) => {
+                let axis = f.axis.index();
+                let wanted: Vec<bool> = self
+                    .props
+                    .iter()
+                    .map(|pr| f.parts.as_ref().is_none_or(|ps| ps.contains(&pr.part)))
+                    .collect();
+                let front = (0..l.len())
+                    .into_par_iter()
+                    .filter(|&i| wanted[l.fluid[i] as usize])
+                    .map(|i| l.x[i][axis])
+                    .reduce(|| f64::NEG_INFINITY, f64::max);
+                Some(vec![(f.name.clone(), front)])
+            }
+            Probe::WallForce(w) => {
+                let part = self.wall_names.iter().position(|n| *n == w.part)? as u16;
+                let f = self.wall_force(part);
+                Some(
+                    (0..D)
+                        .map(|k| (format!("{}.{}", w.name, ["x", "y", "z"][k]), f[k]))
+                        .collect(),
+                )
+            }
+        }
+    }
+
+    fn globals(&self) -> Globals {
+        let l = &self.liquid;
+        let props = &self.props;
+        let chunks: Vec<Globals> = (0..l.len())
+            .collect::<Vec<_>>()
+            .par_chunks(CHUNK)
+            .map(|c| {
+                let mut g = Globals {
+                    max_pressure: f64::NEG_INFINITY,
+                    ..Default::default()
+                };
+                for &i in c {
+                    let m = l.mass[i];
+                    let v2: f64 = l.v[i].iter().map(|x| x * x).sum();
+                    let gx: f64 = (0..D)
+                        .map(|k| props[l.fluid[i] as usize].g[k] * l.x[i][k])
+                        .sum();
+                    g.kinetic += 0.5 * m * v2;
+                    g.potential -= m * gx;
+                    g.mass += m;
+                    g.max_pressure = g.max_pressure.max(l.p[i]);
+                }
+                g
+            })
+            .collect();
+        chunks.into_iter().fold(
+            Globals {
+                max_pressure: f64::NEG_INFINITY,
+                ..Default::default()
+            },
+            |a, b| Globals {
+                kinetic: a.kinetic + b.kinetic,
+                potential: a.potential + b.potential,
+                mass: a.mass + b.mass,
+                max_pressure: a.max_pressure.max(b.max_pressure),
+            },
+        )
+    }
+
+    fn write_frame(&self, dir: &Path, frame: usize) -> std::io::Result<Vec<String>> {
+        let liquid = format!("liquid_{frame:06}.vtp");
+        self.liquid_cloud_write(&dir.join(&liquid), None)?;
+        let mut files = vec![liquid];
+        if !self.wall.is_empty() && (frame == 0 || self.walls_move) {
+            let walls = format!("walls_{frame:06}.vtp");
+            self.wall_cloud_write(&dir.join(&walls))?;
+            files.push(walls);
+        } else if !self.wall.is_empty() {
+            files.push("walls_000000.vtp".into());
+        }
+        Ok(files)
+    }
+
+    fn write_failure(&self, dir: &Path, failure: &Failure) -> std::io::Result<Vec<String>> {
+        let offending = "failure_particles.vtp".to_string();
+        self.liquid_cloud_write(&dir.join(&offending), Some(&failure.items))?;
+        let state = "failure_state.vtp".to_string();
+        self.liquid_cloud_write(&dir.join(&state), None)?;
+        Ok(vec![offending, state])
+    }
+
+    fn mean_neighbours(&self) -> Option<f64> {
+        Some(System::mean_neighbours(self))
+    }
+
+    fn save(&self) -> Vec<u8> {
+        let l = &self.liquid;
+        let w = &self.wall;
+        let s = State {
+            dim: D,
+            x: flat(&l.x),
+            v: flat(&l.v),
+            a: flat(&l.a),
+            rho: l.rho.clone(),
+            drho: l.drho.clone(),
+            mass: l.mass.clone(),
+            fluid: l.fluid.clone(),
+            id: l.id.clone(),
+            wall_x: flat(&w.x),
+            wall_v: flat(&w.v),
+            wall_part: w.part.clone(),
+            wall_id: w.id.clone(),
+        };
+        postcard::to_stdvec(&s).expect("serializing plain vectors cannot fail")
+    }
+
+    fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let s: State =
+            postcard::from_bytes(bytes).map_err(|e| format!("unreadable SPH state: {e}"))?;
+        let n = s.rho.len();
+        if s.dim != D || n != self.liquid.len() || s.wall_id.len() != self.wall.len() {
+            return Err(format!(
+                "the checkpoint holds {} liquid and {} wall particles in {}-D, the scene builds {} and {} in {}-D",
+                n,
+                s.wall_id.len(),
+                s.dim,
+                self.liquid.len(),
+                self.wall.len(),
+                D
+            ));
+        }
+        let l = &mut self.liquid;
+        l.x = unflat(&s.x);
+        l.v = unflat(&s.v);
+        l.a = unflat(&s.a);
+        l.rho = s.rho;
+        l.drho = s.drho;
+        l.mass = s.mass;
+        l.fluid = s.fluid;
+        l.id = s.id;
+        l.vp.clone_from(&l.v);
+        l.rhop.clone_from(&l.rho);
+        let w = &mut self.wall;
+        w.x = unflat(&s.wall_x);
+        w.v = unflat(&s.wall_v);
+        w.vv.clone_from(&w.v);
+        w.part = s.wall_part;
+        w.id = s.wall_id;
+        w.p = vec![0.0; w.x.len()];
+        w.rho = vec![0.0; w.x.len()];
+        self.sorted_walls = false;
+        // The saved arrays are already in cell order, so this sort keeps it; it rebuilds the
+        // cell lists that probes read before the next step.
+        self.sort();
+        self.update_pressure();
+        self.extrapolate_walls();
+        Ok(())
+    }
+}

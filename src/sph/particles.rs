@@ -1,0 +1,61 @@
+//! Particle state as structure-of-arrays, kept sorted by cell.
+
+/// Liquid particles. `vp` and `rhop` are the predicted velocity and density at the end of the
+/// step, at which the rates are evaluated (kick–drift–kick with one force evaluation).
+#[derive(Debug, Clone, Default)]
+pub struct Liquid<const D: usize> {
+    pub x: Vec<[f64; D]>,
+    pub v: Vec<[f64; D]>,
+    pub vp: Vec<[f64; D]>,
+    pub a: Vec<[f64; D]>,
+    pub rho: Vec<f64>,
+    pub rhop: Vec<f64>,
+    pub drho: Vec<f64>,
+    pub p: Vec<f64>,
+    pub c: Vec<f64>,
+    pub mass: Vec<f64>,
+    /// Index of the SPH part the particle belongs to (its liquid).
+    pub fluid: Vec<u16>,
+    pub id: Vec<u32>,
+}
+
+impl<const D: usize> Liquid<D> {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Bytes held per particle, scratch buffers of the sort included.
+    pub const BYTES_PER_PARTICLE: usize = 8 * (4 * D + 6) + 2 + 4 + 4 * 2 + 8 * D;
+}
+
+/// Wall (dummy) particles: their pressure, density and no-slip velocity are extrapolated
+/// from the liquid each step (Adami et al. 2012).
+#[derive(Debug, Clone, Default)]
+pub struct Wall<const D: usize> {
+    pub x: Vec<[f64; D]>,
+    /// Prescribed velocity.
+    pub v: Vec<[f64; D]>,
+    /// Velocity seen by the viscous terms: 2 v_wall − ṽ_liquid (no slip).
+    pub vv: Vec<[f64; D]>,
+    pub p: Vec<f64>,
+    pub rho: Vec<f64>,
+    /// Index of the walls part.
+    pub part: Vec<u16>,
+    pub id: Vec<u32>,
+}
+
+impl<const D: usize> Wall<D> {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    pub const BYTES_PER_PARTICLE: usize = 8 * (3 * D + 2) + 2 + 4 + 4 * 2;
+}

@@ -1,0 +1,496 @@
+//! The SPH particle system: every liquid block and wall of a scene, one neighbour search.
+//!
+//! All SPH parts of a scene interact through the same sums, so they live in one system with a
+//! per-particle liquid index. Liquid and wall particles are separate arrays with separate cell
+//! lists on one grid, so each sweep is specialised to its neighbour type (no per-pair test of
+//! "is this a wall").
+
+use rayon::prelude::*;
+
+use super::eos::Eos;
+use super::kernel::Kernel;
+use super::particles::{Liquid, Wall};
+use crate::geom::cells::{CellList, Grid, permute};
+
+/// Per-liquid constants (one entry per SPH part).
+#[derive(Debug, Clone)]
+pub struct LiquidProps<const D: usize> {
+    pub part: String,
+    pub material: String,
+    pub eos: Eos,
+    /// Kinematic viscosity ν (0 without a laminar term).
+    pub nu: f64,
+    /// Body acceleration from gravity interactions.
+    pub g: [f64; D],
+    /// ρ0 g / c0²: hydrostatic density gradient used by the density-diffusion correction.
+    pub hydro: [f64; D],
+}
+
+/// Numerical parameters of the system.
+#[derive(Debug, Clone)]
+pub struct Params {
+    pub dx: f64,
+    pub h: f64,
+    pub cfl: f64,
+    pub alpha: f64,
+    pub beta: f64,
+    pub delta: Option<f64>,
+    pub p_min: Option<f64>,
+    /// Volume of a wall particle, dx^D.
+    pub wall_volume: f64,
+}
+
+pub struct System<const D: usize, K: Kernel> {
+    pub params: Params,
+    pub kernel: K,
+    pub grid: Grid<D>,
+    pub domain_min: [f64; D],
+    pub domain_max: [f64; D],
+    pub liquid: Liquid<D>,
+    pub wall: Wall<D>,
+    pub props: Vec<LiquidProps<D>>,
+    pub wall_names: Vec<String>,
+    /// Any wall part moving: then the walls are advanced and re-sorted each step.
+    pub walls_move: bool,
+    pub(crate) cells_l: CellList,
+    pub(crate) cells_w: CellList,
+    scratch_v: Vec<[f64; D]>,
+    scratch_s: Vec<f64>,
+    scratch_u16: Vec<u16>,
+    scratch_u32: Vec<u32>,
+    pub(crate) sorted_walls: bool,
+}
+
+impl<const D: usize, K: Kernel> System<D, K> {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        params: Params,
+        domain_min: [f64; D],
+        domain_max: [f64; D],
+        periodic: [bool; D],
+        liquid: Liquid<D>,
+        wall: Wall<D>,
+        props: Vec<LiquidProps<D>>,
+        wall_names: Vec<String>,
+        walls_move: bool,
+    ) -> Self {
+        let kernel = K::new(params.h, D);
+        let grid = Grid::new(domain_min, domain_max, kernel.radius(), periodic);
+        System {
+            params,
+            kernel,
+            grid,
+            domain_min,
+            domain_max,
+            liquid,
+            wall,
+            props,
+            wall_names,
+            walls_move,
+            cells_l: CellList::default(),
+            cells_w: CellList::default(),
+            scratch_v: Vec::new(),
+            scratch_s: Vec::new(),
+            scratch_u16: Vec::new(),
+            scratch_u32: Vec::new(),
+            sorted_walls: false,
+        }
+    }
+
+    /// Pressure and sound speed from the predicted density (cavitation floor applied).
+    pub fn update_pressure(&mut self) {
+        let props = &self.props;
+        let p_min = self.params.p_min.unwrap_or(f64::NEG_INFINITY);
+        let l = &mut self.liquid;
+        (
+            l.p.par_iter_mut(),
+            l.c.par_iter_mut(),
+            l.rhop.par_iter(),
+            l.fluid.par_iter(),
+        )
+            .into_par_iter()
+            .with_min_len(2048)
+            .for_each(|(p, c, &rho, &f)| {
+                let eos = &props[f as usize].eos;
+                *p = eos.pressure(rho).max(p_min);
+                *c = eos.sound_speed(rho);
+            });
+    }
+
+    /// Sorts both particle sets by cell and rebuilds the cell lists.
+    pub fn sort(&mut self) {
+        self.cells_l.build(&self.grid, &self.liquid.x);
+        let order = std::mem::take(&mut self.cells_l.order);
+        let l = &mut self.liquid;
+        for v in [&mut l.x, &mut l.v, &mut l.vp, &mut l.a] {
+            permute(v, &order, &mut self.scratch_v);
+        }
+        for v in [
+            &mut l.rho,
+            &mut l.rhop,
+            &mut l.drho,
+            &mut l.p,
+            &mut l.c,
+            &mut l.mass,
+        ] {
+            permute(v, &order, &mut self.scratch_s);
+        }
+        permute(&mut l.fluid, &order, &mut self.scratch_u16);
+        permute(&mut l.id, &order, &mut self.scratch_u32);
+        self.cells_l.order = order;
+        if self.walls_move || !self.sorted_walls {
+            self.cells_w.build(&self.grid, &self.wall.x);
+            let order = std::mem::take(&mut self.cells_w.order);
+            let w = &mut self.wall;
+            for v in [&mut w.x, &mut w.v, &mut w.vv] {
+                permute(v, &order, &mut self.scratch_v);
+            }
+            for v in [&mut w.p, &mut w.rho] {
+                permute(v, &order, &mut self.scratch_s);
+            }
+            permute(&mut w.part, &order, &mut self.scratch_u16);
+            permute(&mut w.id, &order, &mut self.scratch_u32);
+            self.cells_w.order = order;
+            self.sorted_walls = true;
+        }
+    }
+
+    /// Adami's extrapolation: wall pressure from the liquid around it, corrected by the
+    /// hydrostatic and inertial gradient (g − a_wall) (prescribed walls have a_wall = 0), the
+    /// density from the EOS of the nearest liquid, and the no-slip velocity 2 v_wall − ṽ.
+    pub fn extrapolate_walls(&mut self) {
+        let k = self.kernel;
+        let r2max = k.radius() * k.radius();
+        let grid = &self.grid;
+        let cells = &self.cells_l;
+        let l = &self.liquid;
+        let props = &self.props;
+        let p_min = self.params.p_min.unwrap_or(f64::NEG_INFINITY);
+        let w = &mut self.wall;
+        (
+            w.p.par_iter_mut(),
+            w.rho.par_iter_mut(),
+            w.vv.par_iter_mut(),
+            w.x.par_iter(),
+            w.v.par_iter(),
+        )
+            .into_par_iter()
+            .with_min_len(512)
+            .for_each(|(pw, rhow, vvw, xw, vw)| {
+                let mut sw = 0.0;
+                let mut sp = 0.0;
+                let mut srd = [0.0; D];
+                let mut sv = [0.0; D];
+                let mut best = (0.0, 0u16);
+                grid.for_each_neighbour_run(cells, &grid.coords(xw), |run, shift| {
+                    for j in run {
+                        let mut d = [0.0; D];
+                        let mut r2 = 0.0;
+                        for a in 0..D {
+                            d[a] = xw[a] - l.x[j][a] - shift[a];
+                            r2 += d[a] * d[a];
+                        }
+                        if r2 >= r2max {
+                            continue;
+                        }
+                        let wgt = k.w(r2.sqrt());
+                        sw += wgt;
+                        sp += l.p[j] * wgt;
+                        for a in 0..D {
+                            srd[a] += l.rhop[j] * d[a] * wgt;
+                            sv[a] += l.vp[j][a] * wgt;
+                        }
+                        if wgt > best.0 {
+                            best = (wgt, l.fluid[j]);
+                        }
+                    }
+                });
+                let props = &props[best.1 as usize];
+                if sw > 0.0 {
+                    let mut gd = 0.0;
+                    for a in 0..D {
+                        gd += props.g[a] * srd[a];
+                    }
+                    *pw = ((sp + gd) / sw).max(p_min);
+                    for a in 0..D {
+                        vvw[a] = 2.0 * vw[a] - sv[a] / sw;
+                    }
+                } else {
+                    *pw = props.eos.pressure(props.eos.rho0()).max(p_min);
+                    *vvw = *vw;
+                }
+                *rhow = props.eos.density(*pw);
+            });
+    }
+
+    /// Accelerations and density rates of the liquid at the predicted state.
+    pub fn rates(&mut self) {
+        let laminar = self.props.iter().any(|p| p.nu > 0.0);
+        match (laminar, self.params.delta.is_some()) {
+            (false, false) => self.rates_with::<false, false>(),
+            (true, false) => self.rates_with::<true, false>(),
+            (false, true) => self.rates_with::<false, true>(),
+            (true, true) => self.rates_with::<true, true>(),
+        }
+    }
+
+    fn rates_with<const LAMINAR: bool, const DIFFUSION: bool>(&mut self) {
+        let mut a = std::mem::take(&mut self.liquid.a);
+        let mut drho = std::mem::take(&mut self.liquid.drho);
+        let k = self.kernel;
+        let h = k.h();
+        let r2max = k.radius() * k.radius();
+        let eps = 0.01 * h * h;
+        let alpha = self.params.alpha;
+        let beta = self.params.beta;
+        let delta_h = self.params.delta.unwrap_or(0.0) * h;
+        let vw_vol = self.params.wall_volume;
+        let grid = &self.grid;
+        let (cl, cw) = (&self.cells_l, &self.cells_w);
+        let l = &self.liquid;
+        let w = &self.wall;
+        let props = &self.props;
+        a.par_iter_mut()
+            .zip(drho.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, (ai, di))| {
+                let xi = l.x[i];
+                let vi = l.vp[i];
+                let rhoi = l.rhop[i];
+                let ci = l.c[i];
+                let fi = l.fluid[i];
+                let pr = &props[fi as usize];
+                let mui = rhoi * pr.nu;
+                let pri = l.p[i] / (rhoi * rhoi);
+                let cell = grid.coords(&xi);
+                let mut acc = [0.0; D];
+                let mut cont = 0.0;
+                let mut diff = 0.0;
+                grid.for_each_neighbour_run(cl, &cell, |run, shift| {
+                    for j in run {
+                        let xj = &l.x[j];
+                        let mut d = [0.0; D];
+                        let mut r2 = 0.0;
+                        for q in 0..D {
+                            d[q] = xi[q] - xj[q] - shift[q];
+                            r2 += d[q] * d[q];
+                        }
+                        if r2 >= r2max || r2 == 0.0 {
+                            continue;
+                        }
+                        let f = k.grad_factor(r2.sqrt());
+                        let vj = &l.vp[j];
+                        let mut dv = [0.0; D];
+                        let mut vdr = 0.0;
+                        for q in 0..D {
+                            dv[q] = vi[q] - vj[q];
+                            vdr += dv[q] * d[q];
+                        }
+                        let mj = l.mass[j];
+                        let rhoj = l.rhop[j];
+                        let vol_j = mj / rhoj;
+                        cont += vol_j * vdr * f;
+                        let mut pij = pri + l.p[j] / (rhoj * rhoj);
+                        if vdr < 0.0 {
+                            let mu = h * vdr / (r2 + eps);
+                            pij += (-alpha * 0.5 * (ci + l.c[j]) * mu + beta * mu * mu)
+                                / (0.5 * (rhoi + rhoj));
+                        }
+                        let s = -mj * pij * f;
+                        for q in 0..D {
+                            acc[q] += s * d[q];
+                        }
+                        if LAMINAR {
+                            let muj = rhoj * props[l.fluid[j] as usize].nu;
+                            let visc = mj * (mui + muj) / (rhoi * rhoj) * f * r2 / (r2 + eps);
+                            for q in 0..D {
+                                acc[q] += visc * dv[q];
+                            }
+                        }
+                        if DIFFUSION && l.fluid[j] == fi {
+                            let mut drh = rhoj - rhoi;
+                            for q in 0..D {
+                                drh += pr.hydro[q] * d[q];
+                            }
+                            diff -= 2.0 * drh * f * r2 / (r2 + eps) * vol_j;
+                        }
+                    }
+                });
+                grid.for_each_neighbour_run(cw, &cell, |run, shift| {
+                    for j in run {
+                        let xj = &w.x[j];
+                        let mut d = [0.0; D];
+                        let mut r2 = 0.0;
+                        for q in 0..D {
+                            d[q] = xi[q] - xj[q] - shift[q];
+                            r2 += d[q] * d[q];
+                        }
+                        if r2 >= r2max {
+                            continue;
+                        }
+                        let f = k.grad_factor(r2.sqrt());
+                        let rhoj = w.rho[j];
+                        let mj = rhoj * vw_vol;
+                        let mut vdr = 0.0;
+                        let mut vdr_visc = 0.0;
+                        let mut dvv = [0.0; D];
+                        for q in 0..D {
+                            vdr += (vi[q] - w.v[j][q]) * d[q];
+                            dvv[q] = vi[q] - w.vv[j][q];
+                            vdr_visc += dvv[q] * d[q];
+                        }
+                        cont += vw_vol * vdr * f;
+                        let mut pij = pri + w.p[j] / (rhoj * rhoj);
+                        if vdr_visc < 0.0 {
+                            let mu = h * vdr_visc / (r2 + eps);
+                            pij += (-alpha * ci * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
+                        }
+                        let s = -mj * pij * f;
+                        for q in 0..D {
+                            acc[q] += s * d[q];
+                        }
+                        if LAMINAR {
+                            let visc = mj * 2.0 * mui / (rhoi * rhoj) * f * r2 / (r2 + eps);
+                            for q in 0..D {
+                                acc[q] += visc * dvv[q];
+                            }
+                        }
+                    }
+                });
+                for q in 0..D {
+                    ai[q] = acc[q] + pr.g[q];
+                }
+                *di = rhoi * cont;
+                if DIFFUSION {
+                    *di += delta_h * ci * diff;
+                }
+            });
+        self.liquid.a = a;
+        self.liquid.drho = drho;
+    }
+
+    /// Force of the liquid on the wall particles of part `part` (the reaction of the
+    /// pressure and viscous pair terms the liquid feels from them).
+    pub fn wall_force(&self, part: u16) -> [f64; D] {
+        let k = self.kernel;
+        let h = k.h();
+        let r2max = k.radius() * k.radius();
+        let eps = 0.01 * h * h;
+        let (alpha, beta) = (self.params.alpha, self.params.beta);
+        let vw_vol = self.params.wall_volume;
+        let grid = &self.grid;
+        let l = &self.liquid;
+        let w = &self.wall;
+        let per_chunk: Vec<[f64; D]> = (0..w.len())
+            .collect::<Vec<_>>()
+            .par_chunks(1024)
+            .map(|chunk| {
+                let mut total = [0.0; D];
+                for &j in chunk {
+                    if w.part[j] != part {
+                        continue;
+                    }
+                    let xw = w.x[j];
+                    let rhow = w.rho[j];
+                    let mw = rhow * vw_vol;
+                    let pw = w.p[j] / (rhow * rhow);
+                    grid.for_each_neighbour_run(&self.cells_l, &grid.coords(&xw), |run, shift| {
+                        for i in run {
+                            let mut d = [0.0; D];
+                            let mut r2 = 0.0;
+                            for q in 0..D {
+                                d[q] = l.x[i][q] + shift[q] - xw[q];
+                                r2 += d[q] * d[q];
+                            }
+                            if r2 >= r2max {
+                                continue;
+                            }
+                            let f = k.grad_factor(r2.sqrt());
+                            let rhoi = l.rhop[i];
+                            let mut vdr = 0.0;
+                            for q in 0..D {
+                                vdr += (l.vp[i][q] - w.vv[j][q]) * d[q];
+                            }
+                            let mut pij = l.p[i] / (rhoi * rhoi) + pw;
+                            if vdr < 0.0 {
+                                let mu = h * vdr / (r2 + eps);
+                                pij +=
+                                    (-alpha * l.c[i] * mu + beta * mu * mu) / (0.5 * (rhoi + rhow));
+                            }
+                            // Liquid particle i feels −m_w pij ∇W along d = x_i − x_w; the wall
+                            // feels the opposite, weighted by m_i.
+                            let s = l.mass[i] * mw * pij * f;
+                            for q in 0..D {
+                                total[q] += s * d[q];
+                            }
+                        }
+                    });
+                }
+                total
+            })
+            .collect();
+        let mut f = [0.0; D];
+        for c in per_chunk {
+            for q in 0..D {
+                f[q] += c[q];
+            }
+        }
+        f
+    }
+
+    /// Shepard-interpolated liquid quantity at a point: Σ q_j W V_j / Σ W V_j.
+    pub fn interpolate(&self, x: &[f64; D], q: impl Fn(usize) -> f64) -> f64 {
+        let k = self.kernel;
+        let r2max = k.radius() * k.radius();
+        let l = &self.liquid;
+        let (mut num, mut den) = (0.0, 0.0);
+        self.grid
+            .for_each_neighbour_run(&self.cells_l, &self.grid.coords(x), |run, shift| {
+                for j in run {
+                    let mut r2 = 0.0;
+                    for a in 0..D {
+                        let d = x[a] - l.x[j][a] - shift[a];
+                        r2 += d * d;
+                    }
+                    if r2 < r2max {
+                        let wv = k.w(r2.sqrt()) * l.mass[j] / l.rhop[j];
+                        num += q(j) * wv;
+                        den += wv;
+                    }
+                }
+            });
+        if den > 0.0 { num / den } else { f64::NAN }
+    }
+
+    /// Mean number of liquid and wall neighbours of a liquid particle (benchmarks).
+    pub fn mean_neighbours(&self) -> f64 {
+        let k = self.kernel;
+        let r2max = k.radius() * k.radius();
+        let grid = &self.grid;
+        let l = &self.liquid;
+        let count: usize = (0..l.len())
+            .into_par_iter()
+            .map(|i| {
+                let xi = l.x[i];
+                let mut n = 0;
+                for (cells, xs) in [(&self.cells_l, &l.x), (&self.cells_w, &self.wall.x)] {
+                    grid.for_each_neighbour_run(cells, &grid.coords(&xi), |run, shift| {
+                        for j in run {
+                            let mut r2 = 0.0;
+                            for a in 0..D {
+                                let d = xi[a] - xs[j][a] - shift[a];
+                                r2 += d * d;
+                            }
+                            if r2 < r2max && r2 > 0.0 {
+                                n += 1;
+                            }
+                        }
+                    });
+                }
+                n
+            })
+            .sum();
+        count as f64 / l.len().max(1) as f64
+    }
+}
