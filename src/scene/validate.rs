@@ -76,6 +76,21 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 "list only axes of the scene's dimension",
             ));
         }
+        if let (Some(d), Some(sph)) = (&s.run.domain, &s.sph) {
+            let k = a.index();
+            let support = 2.0 * sph.smoothing_ratio * sph.spacing;
+            if k < d.min.len().min(d.max.len()) && d.max[k] - d.min[k] < 3.0 * support {
+                return Err(src.error(
+                    &run.key("domain").key("max").index(k),
+                    format!(
+                        "the period along {a:?} ({} m) is shorter than three kernel supports (3 × 2h = {:.4} m)",
+                        d.max[k] - d.min[k],
+                        3.0 * support
+                    ),
+                    "enlarge the domain along the periodic axis (the cell search needs three cells across it)",
+                ));
+            }
+        }
         if s.run.domain.is_none() {
             return Err(src.error(
                 &run.key("periodic"),

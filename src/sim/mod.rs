@@ -131,6 +131,7 @@ impl Simulation {
                 "potential",
                 "mass",
                 "max_pressure",
+                "max_speed",
             ]),
             pvd,
             timers: Timers::default(),
@@ -330,18 +331,11 @@ impl Simulation {
             .get_or_insert_with(|| CsvSeries::new(names));
         // Same probes every row: the lengths match by construction.
         let _ = series.push(row);
-        let g = self.parts.iter().map(|p| p.globals()).fold(
-            Globals {
-                max_pressure: f64::NEG_INFINITY,
-                ..Default::default()
-            },
-            |a, b| Globals {
-                kinetic: a.kinetic + b.kinetic,
-                potential: a.potential + b.potential,
-                mass: a.mass + b.mass,
-                max_pressure: a.max_pressure.max(b.max_pressure),
-            },
-        );
+        let g = self
+            .parts
+            .iter()
+            .map(|p| p.globals())
+            .fold(Globals::EMPTY, Globals::combine);
         let _ = self.globals_series.push(vec![
             self.clock.time,
             self.clock.step as f64,
@@ -350,6 +344,7 @@ impl Simulation {
             g.potential,
             g.mass,
             g.max_pressure,
+            g.max_speed,
         ]);
     }
 

@@ -24,12 +24,34 @@ pub enum FailureKind {
 
 /// Sums over a part at one instant, reduced in fixed chunks so they do not depend on the
 /// thread count.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct Globals {
     pub kinetic: f64,
     pub potential: f64,
     pub mass: f64,
     pub max_pressure: f64,
+    pub max_speed: f64,
+}
+
+impl Globals {
+    /// Neutral element of [`Globals::combine`].
+    pub const EMPTY: Globals = Globals {
+        kinetic: 0.0,
+        potential: 0.0,
+        mass: 0.0,
+        max_pressure: f64::NEG_INFINITY,
+        max_speed: 0.0,
+    };
+
+    pub fn combine(self, o: Globals) -> Globals {
+        Globals {
+            kinetic: self.kinetic + o.kinetic,
+            potential: self.potential + o.potential,
+            mass: self.mass + o.mass,
+            max_pressure: self.max_pressure.max(o.max_pressure),
+            max_speed: self.max_speed.max(o.max_speed),
+        }
+    }
 }
 
 /// Wall time spent per phase of the step.
@@ -103,6 +125,8 @@ pub trait Part: Send {
     fn mean_neighbours(&self) -> Option<f64> {
         None
     }
+    /// For tests and tools that need the concrete part.
+    fn as_any(&self) -> &dyn std::any::Any;
     fn save(&self) -> Vec<u8>;
     fn load(&mut self, bytes: &[u8]) -> Result<(), String>;
 }

@@ -425,10 +425,7 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             .collect::<Vec<_>>()
             .par_chunks(CHUNK)
             .map(|c| {
-                let mut g = Globals {
-                    max_pressure: f64::NEG_INFINITY,
-                    ..Default::default()
-                };
+                let mut g = Globals::EMPTY;
                 for &i in c {
                     let m = l.mass[i];
                     let v2: f64 = l.v[i].iter().map(|x| x * x).sum();
@@ -439,22 +436,12 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
                     g.potential -= m * gx;
                     g.mass += m;
                     g.max_pressure = g.max_pressure.max(l.p[i]);
+                    g.max_speed = g.max_speed.max(v2.sqrt());
                 }
                 g
             })
             .collect();
-        chunks.into_iter().fold(
-            Globals {
-                max_pressure: f64::NEG_INFINITY,
-                ..Default::default()
-            },
-            |a, b| Globals {
-                kinetic: a.kinetic + b.kinetic,
-                potential: a.potential + b.potential,
-                mass: a.mass + b.mass,
-                max_pressure: a.max_pressure.max(b.max_pressure),
-            },
-        )
+        chunks.into_iter().fold(Globals::EMPTY, Globals::combine)
     }
 
     fn write_frame(&self, dir: &Path, frame: usize) -> std::io::Result<Vec<String>> {
@@ -481,6 +468,10 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
 
     fn mean_neighbours(&self) -> Option<f64> {
         Some(System::mean_neighbours(self))
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
     }
 
     fn save(&self) -> Vec<u8> {

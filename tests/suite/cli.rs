@@ -1,0 +1,158 @@
+//! The command line: every shipped scene checks and runs a few steps; `info` and `check` print
+//! what they promise.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use super::common;
+
+fn rupture(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rupture"))
+        .args(args)
+        .current_dir(common::root())
+        .output()
+        .expect("running the rupture binary")
+}
+
+/// Runs the binary and returns stdout; fails the test on a non-zero exit or a panic.
+#[track_caller]
+fn rupture_ok(args: &[&std::ffi::OsStr]) -> String {
+    let out = rupture(args);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && !stderr.contains("panicked"),
+        "rupture {args:?} failed ({}):\nstdout:\n{stdout}\nstderr:\n{stderr}",
+        out.status
+    );
+    stdout
+}
+
+/// Every scene of inputs/, so a new scene is covered without editing this file.
+fn input_scenes() -> Vec<PathBuf> {
+    let dir = common::root().join("inputs");
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    scenes.sort();
+    assert!(!scenes.is_empty(), "no scene in {}", dir.display());
+    scenes
+}
+
+/// The step `rupture check` reports (`stable step: X s`).
+fn stable_step(check_stdout: &str) -> f64 {
+    let rest = check_stdout
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("stable step:"))
+        .unwrap_or_else(|| panic!("no `stable step:` line in:\n{check_stdout}"));
+    let value = rest.split_whitespace().next().unwrap_or("");
+    let dt: f64 = value
+        .parse()
+        .unwrap_or_else(|e| panic!("stable step `{value}`: {e}\n{check_stdout}"));
+    assert!(dt.is_finite() && dt > 0.0, "stable step {dt}");
+    dt
+}
+
+fn os(s: &str) -> &std::ffi::OsStr {
+    s.as_ref()
+}
+
+/// Checks the scene, then runs about five steps of it with frames every two.
+fn run_a_few_steps(scene: &Path) {
+    let check = rupture_ok(&[os("check"), scene.as_os_str()]);
+    let dt = stable_step(&check);
+    let out = common::tempdir();
+    let end = format!("run.end_time={:e}", 5.0 * dt);
+    let every = format!("run.output_interval={:e}", 2.0 * dt);
+    rupture_ok(&[
+        os("run"),
+        scene.as_os_str(),
+        os("--out"),
+        out.path().as_os_str(),
+        os("-q"),
+        os("--set"),
+        os(&end),
+        os("--set"),
+        os(&every),
+        // A scene may switch frames off; this test wants them.
+        os("--set"),
+        os("output.vtk=true"),
+    ]);
+    let name = scene.display();
+    assert!(
+        out.path().join("frames.pvd").is_file(),
+        "{name}: no frames.pvd"
+    );
+    let globals = out.path().join("globals.csv");
+    let text = std::fs::read_to_string(&globals)
+        .unwrap_or_else(|e| panic!("{name}: {}: {e}", globals.display()));
+    let mut lines = text.lines();
+    assert!(
+        lines.next().is_some_and(|h| h.starts_with("time,")),
+        "{name}: {text}"
+    );
+    let rows: Vec<&str> = lines.filter(|l| !l.trim().is_empty()).collect();
+    assert!(!rows.is_empty(), "{name}: globals.csv has no rows");
+    for row in rows {
+        for v in row.split(',') {
+            let x: f64 = v
+                .trim()
+                .parse()
+                .unwrap_or_else(|e| panic!("{name}: `{v}` in globals.csv: {e}"));
+            assert!(
+                x.is_finite(),
+                "{name}: non-finite value in globals.csv:\n{text}"
+            );
+        }
+    }
+}
+
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "release only: run with cargo test --release"
+)]
+fn every_input_scene_runs() {
+    for scene in input_scenes() {
+        run_a_few_steps(&scene);
+    }
+}
+
+#[test]
+fn info_prints_the_version() {
+    let stdout = rupture_ok(&[os("info")]);
+    assert!(
+        stdout.contains(&format!("rupture {}", env!("CARGO_PKG_VERSION"))),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn check_prints_the_plan() {
+    let stdout = rupture_ok(&[os("check"), os("inputs/dam_break_2d.toml")]);
+    for part in ["column", "tank"] {
+        let line = stdout
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(part))
+            .unwrap_or_else(|| panic!("part `{part}` not listed:\n{stdout}"));
+        // `NAME KIND COUNT particles ...`: a positive count before `particles`.
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let at = words
+            .iter()
+            .position(|w| *w == "particles")
+            .unwrap_or_else(|| panic!("no particle count for `{part}`: {line}"));
+        let count: usize = words[at - 1]
+            .parse()
+            .unwrap_or_else(|e| panic!("particle count of `{part}` in `{line}`: {e}"));
+        assert!(count > 0, "{line}");
+    }
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.trim_start().starts_with("gravity")),
+        "{stdout}"
+    );
+    stable_step(&stdout);
+}

@@ -1,0 +1,124 @@
+//! Strong compression under the linear EOS (the membrane-rupture study starts water at 12 %
+//! and 190 % compression, 250 MPa and 4 GPa): release stays finite, mass exact, energy bounded.
+
+use super::common;
+
+const RELEASE: &str = r#"
+[run]
+dimension = 2
+end_time = 2.5e-5
+cfl = 0.25
+output_interval = 5.0e-6
+probe_interval = 1.0e-6
+
+[sph]
+spacing = 1.0e-3
+kernel = "cubic_spline"
+smoothing_ratio = 1.3
+alpha = 0.5
+beta = 1.0
+cavitation_pressure = 0.0
+
+[[material]]
+name = "water"
+kind = "liquid"
+density = 1000.0
+sound_speed = 1450.0
+
+[[part]]
+name = "compressed"
+kind = "sph"
+material = "water"
+initial_pressure = 4.0e9
+region.box = { min = [0.0, 0.0], max = [0.05, 0.05] }
+
+[[part]]
+name = "box"
+kind = "walls"
+tank = { min = [0.0, 0.0], max = [0.3, 0.3] }
+
+[output]
+vtk = false
+"#;
+
+/// Elastic energy per unit mass stored by the linear EOS at density ρ:
+/// ∫ p/ρ² dρ from ρ0 = c² (ln(ρ/ρ0) + ρ0/ρ − 1).
+fn stored_energy(rho: f64, rho0: f64, c: f64) -> f64 {
+    c * c * ((rho / rho0).ln() + rho0 / rho - 1.0)
+}
+
+/// A compressed block released into empty space in the corner of a closed box: the run
+/// finishes without NaN, no particle leaves, mass is exact, and the kinetic energy never
+/// exceeds the elastic energy stored at the start (energy is only dissipated: artificial
+/// viscosity, cavitation floor at 0). Ended before the fastest particles reach the far walls.
+fn release(pressure: f64) {
+    let out = common::tempdir();
+    let p = format!("part[0].initial_pressure={pressure:e}");
+    let mut sim = common::build(RELEASE, &[p.as_str()], out.path());
+    sim.run()
+        .unwrap_or_else(|e| panic!("release from {pressure:e} Pa: {e}"));
+    let (rho0, c) = (1000.0, 1450.0);
+    let rho = rho0 + pressure / (c * c);
+    let mass = common::global(&sim, "mass");
+    assert!(mass.iter().all(|m| *m == mass[0]), "mass changed");
+    let e0 = mass[0] * stored_energy(rho, rho0, c);
+    let ke = common::global(&sim, "kinetic");
+    let peak = ke.iter().fold(0.0f64, |a, b| a.max(*b));
+    // 1 %: the time-integration error of the energy over the run.
+    assert!(
+        peak <= 1.01 * e0,
+        "kinetic energy {peak:e} J/m exceeds the stored {e0:e} J/m"
+    );
+    assert!(
+        peak > 0.2 * e0,
+        "the block hardly moved: {peak:e} of {e0:e} J/m"
+    );
+    let pmax = common::global(&sim, "max_pressure");
+    assert!(pmax.iter().all(|p| p.is_finite()));
+    let speed = common::global(&sim, "max_speed");
+    assert!(
+        speed.iter().all(|v| v.is_finite() && *v < 3.0 * c),
+        "speeds {speed:?}"
+    );
+}
+
+#[test]
+fn release_from_12_percent_compression() {
+    release(2.5e8);
+}
+
+#[test]
+fn release_from_190_percent_compression() {
+    release(4.0e9);
+}
+
+/// A 250 MPa half of a closed box next to water at 1 kPa (shock tube): the shock and the
+/// rarefaction cross the box and reflect from its walls; the run finishes with mass exact and
+/// every particle inside.
+#[test]
+fn shock_tube_at_12_percent_compression() {
+    let out = common::tempdir();
+    let text = RELEASE.replace(
+        "[[part]]\nname = \"box\"",
+        "[[part]]\nname = \"ambient\"\nkind = \"sph\"\nmaterial = \"water\"\ninitial_pressure = 1.0e3\nregion.box = { min = [0.05, 0.0], max = [0.1, 0.05] }\n\n[[part]]\nname = \"box\"",
+    );
+    let mut sim = common::build(
+        &text,
+        &[
+            "part[0].initial_pressure=2.5e8",
+            "part[2].tank.max=[0.1, 0.05]",
+            "run.end_time=1e-4",
+        ],
+        out.path(),
+    );
+    sim.run().expect("the shock tube runs");
+    let mass = common::global(&sim, "mass");
+    assert!(mass.iter().all(|m| *m == mass[0]));
+    let pmax = common::global(&sim, "max_pressure");
+    // Reflection at a rigid wall at most doubles the shock's jump (half the initial jump for
+    // equal impedances); overshoot of the artificial viscosity stays well within 2×.
+    assert!(
+        pmax.iter().all(|p| p.is_finite() && *p < 2.0 * 2.5e8),
+        "max pressure {pmax:?}"
+    );
+}

@@ -1,0 +1,14 @@
+pub mod common;
+
+mod acoustic;
+mod cli;
+mod compression;
+mod dam_break;
+mod hydrostatic;
+mod kernels;
+mod neighbours;
+mod output_files;
+mod poiseuille;
+mod restart;
+mod scene_errors;
+mod two_liquids;

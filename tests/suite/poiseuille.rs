@@ -1,0 +1,65 @@
+//! Plane Poiseuille flow (Morris, Fox & Zhu 1997; VALIDATION.md): laminar viscosity and
+//! no-slip Adami walls.
+
+use super::common;
+use rupture::sph::kernel::CubicSpline;
+use rupture::sph::system::System;
+
+const L: f64 = 1e-3;
+const NU: f64 = 1e-6;
+const F: f64 = 1e-4;
+
+/// The transient series solution u(y, t) (its steady part at t → ∞).
+fn exact(y: f64, t: f64) -> f64 {
+    let mut u = F / (2.0 * NU) * y * (L - y);
+    for n in 0..200 {
+        let k = (2 * n + 1) as f64;
+        u -= 4.0 * F * L * L / (NU * std::f64::consts::PI.powi(3) * k.powi(3))
+            * (std::f64::consts::PI * y * k / L).sin()
+            * (-k * k * std::f64::consts::PI.powi(2) * NU * t / (L * L)).exp();
+    }
+    u
+}
+
+/// Largest |u − exact| over the particles, relative to u_max = F L²/(8ν).
+fn max_error(sim: &rupture::sim::Simulation, t: f64) -> f64 {
+    let sys = sim.parts[0]
+        .as_any()
+        .downcast_ref::<System<2, CubicSpline>>()
+        .expect("2-D cubic-spline SPH");
+    let umax = F * L * L / (8.0 * NU);
+    let l = &sys.liquid;
+    (0..l.len())
+        .map(|i| (l.v[i][0] - exact(l.x[i][1], t)).abs() / umax)
+        .fold(0.0, f64::max)
+}
+
+/// dx = L/20: the transient (t = 0.05 s, half way to steady) and the steady profile
+/// (t = 1 s = 10 L²/(π²ν)) within 2 % of u_max at every particle; the wall treatment is the
+/// main error (measured ≈ 0.6 %).
+#[test]
+fn poiseuille_transient_and_steady_profile() {
+    let out = common::tempdir();
+    let mut sim = common::build_file(
+        "inputs/poiseuille_2d.toml",
+        &["output.vtk=false", "run.end_time=0.05"],
+        out.path(),
+    );
+    sim.run().expect("runs");
+    let e = max_error(&sim, sim.time());
+    assert!(
+        e < 0.02,
+        "transient profile error {e:.4} of u_max at t = {}",
+        sim.time()
+    );
+    sim.end_time = 1.0;
+    sim.run().expect("runs on");
+    let e = max_error(&sim, sim.time());
+    assert!(e < 0.02, "steady profile error {e:.4} of u_max");
+    let centre = common::probe(&sim, "u_centre.x");
+    let u_end = *centre.last().unwrap();
+    assert!(
+        (u_end / 1.25e-5 - 1.0).abs() < 0.02,
+        "centre velocity {u_end:e} m/s"
+    );
+}

@@ -1,0 +1,112 @@
+//! Checkpoint and restart: a continued run reaches the same state, bit for bit, as an
+//! uninterrupted one.
+
+use std::sync::atomic::Ordering;
+
+use super::common;
+use rupture::sim::RunError;
+
+const SCENE: &[&str] = &["output.vtk=false", "sph.spacing=0.05", "run.end_time=0.2"];
+
+fn state(sim: &rupture::sim::Simulation) -> Vec<Vec<u8>> {
+    sim.parts.iter().map(|p| p.save()).collect()
+}
+
+#[test]
+fn restart_from_checkpoint_equals_uninterrupted_run() {
+    let dir = common::tempdir();
+    let a_dir = dir.path().join("a");
+    let mut set = SCENE.to_vec();
+    set.push("run.checkpoint_interval=0.12");
+    let mut a = common::build_file("inputs/dam_break_2d.toml", &set, &a_dir);
+    a.run().expect("uninterrupted run");
+    let checkpoint = a_dir.join("checkpoint.bin");
+    assert!(
+        checkpoint.exists(),
+        "a checkpoint was written at t ≥ 0.12 s"
+    );
+
+    let b_dir = dir.path().join("b");
+    std::fs::create_dir_all(&b_dir).unwrap();
+    let mut b = common::build_file("inputs/dam_break_2d.toml", SCENE, &b_dir);
+    b.restore(&checkpoint).expect("restore");
+    assert!(
+        b.time() >= 0.12 && b.time() < 0.2,
+        "restored at t = {}",
+        b.time()
+    );
+    b.run().expect("continued run");
+    assert_eq!(a.step_count(), b.step_count());
+    assert_eq!(a.time(), b.time());
+    assert!(
+        state(&a) == state(&b),
+        "the continued run differs from the uninterrupted one"
+    );
+    let rows = |s: &rupture::sim::Simulation| s.probe_series.as_ref().unwrap().rows().to_vec();
+    assert_eq!(rows(&a), rows(&b), "probe histories differ");
+    assert_eq!(
+        a.globals_series.rows(),
+        b.globals_series.rows(),
+        "globals histories differ"
+    );
+}
+
+/// Ctrl-C sets the interrupt flag: the run stops with a checkpoint, and continuing from it
+/// gives the uninterrupted result.
+#[test]
+fn interrupted_run_continues_to_the_same_result() {
+    let dir = common::tempdir();
+    let mut reference =
+        common::build_file("inputs/dam_break_2d.toml", SCENE, &dir.path().join("ref"));
+    reference.run().expect("reference run");
+
+    let cut_dir = dir.path().join("cut");
+    let mut cut = common::build_file("inputs/dam_break_2d.toml", SCENE, &cut_dir);
+    cut.end_time = 0.07;
+    cut.run().expect("first leg");
+    cut.end_time = 0.2;
+    // The driver checks the flag before every step.
+    cut.interrupt.store(true, Ordering::SeqCst);
+    let checkpoint = match cut.run() {
+        Err(RunError::Interrupted { checkpoint, .. }) => checkpoint,
+        other => panic!("expected an interrupt, got {other:?}"),
+    };
+    let mut resumed = common::build_file("inputs/dam_break_2d.toml", SCENE, &cut_dir);
+    resumed.restore(&checkpoint).expect("restore");
+    resumed.run().expect("resumed run");
+    // The first leg's last step was cut to end at 0.07 s, so the step sequence differs from
+    // the reference there; compare against a reference cut the same way instead.
+    let mut same = common::build_file("inputs/dam_break_2d.toml", SCENE, &dir.path().join("same"));
+    same.end_time = 0.07;
+    same.run().unwrap();
+    same.end_time = 0.2;
+    same.run().unwrap();
+    assert!(state(&same) == state(&resumed), "resumed run differs");
+    assert!(reference.time() == resumed.time());
+}
+
+/// A checkpoint of another scene is refused with a message, not a panic.
+#[test]
+fn checkpoint_of_another_scene_is_refused() {
+    let dir = common::tempdir();
+    let mut a = common::build_file(
+        "inputs/dam_break_2d.toml",
+        &[
+            "output.vtk=false",
+            "sph.spacing=0.05",
+            "run.end_time=0.01",
+            "run.checkpoint_interval=0.005",
+        ],
+        dir.path(),
+    );
+    a.run().unwrap();
+    let mut b = common::build_file(
+        "inputs/hydrostatic_tank_2d.toml",
+        &["output.vtk=false"],
+        &dir.path().join("b"),
+    );
+    let err = b
+        .restore(&dir.path().join("checkpoint.bin"))
+        .expect_err("another scene");
+    assert!(err.to_string().contains("particles"), "{err}");
+}
