@@ -18,8 +18,17 @@ pub struct Grid<const D: usize> {
 
 impl<const D: usize> Grid<D> {
     /// Cells at least `radius` wide covering [min, max]. A periodic axis gets a whole number of
-    /// cells over its length, and at least three so that a particle never meets its own image.
+    /// cells over its length, at least three so that a particle never meets its own image.
+    ///
+    /// # Panics
+    /// If a periodic axis is shorter than three radii (scenes are validated against this).
     pub fn new(min: [f64; D], max: [f64; D], radius: f64, periodic: [bool; D]) -> Self {
+        for k in 0..D {
+            assert!(
+                !periodic[k] || max[k] - min[k] >= 3.0 * radius,
+                "the period along axis {k} is under three search radii"
+            );
+        }
         let mut n = [1; D];
         let mut cell = [radius; D];
         let mut length = [0.0; D];

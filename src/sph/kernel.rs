@@ -80,7 +80,8 @@ impl Kernel for WendlandC2 {
     fn new(h: f64, dim: usize) -> Self {
         let alpha = match dim {
             2 => 7.0 / (4.0 * PI * h * h),
-            _ => 21.0 / (16.0 * PI * h * h * h),
+            3 => 21.0 / (16.0 * PI * h * h * h),
+            _ => panic!("Wendland C2 is implemented for 2-D and 3-D, not {dim}-D"),
         };
         WendlandC2 {
             h,
