@@ -82,6 +82,7 @@ pub struct SphReport {
     pub bytes_estimated: usize,
     pub rss_growth: Option<usize>,
     pub threads: usize,
+    pub phases: Vec<(&'static str, f64)>,
 }
 
 impl fmt::Display for SphReport {
@@ -116,6 +117,14 @@ impl fmt::Display for SphReport {
                 r as f64 / all
             )?;
         }
+        writeln!(f, "  time per phase:")?;
+        for (name, secs) in &self.phases {
+            writeln!(
+                f,
+                "    {name:<20} {secs:>8.3} s  {:>5.1} %",
+                100.0 * secs / self.seconds
+            )?;
+        }
         Ok(())
     }
 }
@@ -135,6 +144,7 @@ pub fn sph_dam_break_3d(particles: usize, steps: usize) -> Result<SphReport> {
         sim.step_once(dt)?;
     }
     let after = rss_bytes();
+    sim.timers = Default::default();
     let start = Instant::now();
     for _ in 0..steps {
         let dt = sim.dt();
@@ -156,5 +166,12 @@ pub fn sph_dam_break_3d(particles: usize, steps: usize) -> Result<SphReport> {
         bytes_estimated: sim.memory_bytes(),
         rss_growth: before.zip(after).map(|(b, a)| a.saturating_sub(b)),
         threads: rayon::current_num_threads(),
+        phases: sim
+            .timers
+            .rows()
+            .iter()
+            .filter(|(_, d)| !d.is_zero())
+            .map(|(n, d)| (*n, d.as_secs_f64()))
+            .collect(),
     })
 }

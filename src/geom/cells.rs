@@ -2,8 +2,12 @@
 //!
 //! Particles are sorted by cell (counting sort), so the particles of one cell are a contiguous
 //! range and a row of neighbour cells along x is one contiguous range too: the inner loop of a
-//! neighbour sweep runs over memory in order. Cells are at least one search radius wide, so
-//! the 3^D cells around a particle's cell hold all its neighbours.
+//! neighbour sweep runs over memory in order. Cells are at least half a search radius wide
+//! ([`REACH`] = 2 cells per radius), so the 5^D cells around a particle's cell hold all its
+//! neighbours: in 3-D that tests 0.58 times the candidates of 3^D cells one radius wide.
+
+/// Cells per search radius.
+pub const REACH: usize = 2;
 
 /// A regular grid of cells over the domain, with optional periodic axes.
 #[derive(Debug, Clone)]
@@ -17,8 +21,9 @@ pub struct Grid<const D: usize> {
 }
 
 impl<const D: usize> Grid<D> {
-    /// Cells at least `radius` wide covering [min, max]. A periodic axis gets a whole number of
-    /// cells over its length, at least three so that a particle never meets its own image.
+    /// Cells at least `radius / REACH` wide covering [min, max]. A periodic axis gets a whole
+    /// number of cells over its length and must be at least three radii long, so that a
+    /// particle never meets two images of one neighbour.
     ///
     /// # Panics
     /// If a periodic axis is shorter than three radii (scenes are validated against this).
@@ -29,18 +34,20 @@ impl<const D: usize> Grid<D> {
                 "the period along axis {k} is under three search radii"
             );
         }
+        let width = radius / REACH as f64;
         let mut n = [1; D];
-        let mut cell = [radius; D];
+        let mut cell = [width; D];
         let mut length = [0.0; D];
         for k in 0..D {
             length[k] = max[k] - min[k];
-            n[k] = ((length[k] / radius).floor() as usize).max(1);
-            if periodic[k] {
-                n[k] = n[k].max(3);
+            n[k] = ((length[k] / width).floor() as usize).max(1);
+            // Rounding must not leave a cell narrower than `width`.
+            while n[k] > 1 && length[k] / (n[k] as f64) < width {
+                n[k] -= 1;
             }
             cell[k] = length[k] / n[k] as f64;
-            if !periodic[k] && cell[k] < radius {
-                cell[k] = radius;
+            if !periodic[k] && cell[k] < width {
+                cell[k] = width;
             }
         }
         Grid {
@@ -103,62 +110,54 @@ impl<const D: usize> Grid<D> {
         c: &[usize; D],
         mut f: impl FnMut(std::ops::Range<usize>, [f64; D]),
     ) {
-        // Rows along x: one contiguous run unless the row wraps or leaves the grid.
-        let nx = self.n[0];
-        let outer = 3usize.pow(D as u32 - 1);
-        'rows: for o in 0..outer {
+        let reach = REACH as isize;
+        let span = 2 * REACH + 1;
+        let nx = self.n[0] as isize;
+        let rows = span.pow(D as u32 - 1);
+        'rows: for o in 0..rows {
             let mut shift = [0.0; D];
             let mut base = [0usize; D];
             let mut rem = o;
             for k in 1..D {
-                let off = (rem % 3) as isize - 1;
-                rem /= 3;
+                let off = (rem % span) as isize - reach;
+                rem /= span;
                 let mut ck = c[k] as isize + off;
-                if ck < 0 || ck >= self.n[k] as isize {
+                let nk = self.n[k] as isize;
+                if ck < 0 || ck >= nk {
                     if !self.periodic[k] {
                         continue 'rows;
                     }
-                    let wrap = if ck < 0 { 1.0 } else { -1.0 };
-                    ck = ck.rem_euclid(self.n[k] as isize);
                     // The image sits one period away, on the side of the particle.
-                    shift[k] = -wrap * self.length[k];
+                    shift[k] = if ck < 0 {
+                        -self.length[k]
+                    } else {
+                        self.length[k]
+                    };
+                    ck = ck.rem_euclid(nk);
                 }
                 base[k] = ck as usize;
             }
-            let lo = c[0] as isize - 1;
-            let hi = c[0] as isize + 1;
-            if lo >= 0 && hi < nx as isize {
-                base[0] = lo as usize;
+            // Along x the row is one run of cells, split where it wraps around a period.
+            let lo = c[0] as isize - reach;
+            let hi = c[0] as isize + reach;
+            let mut emit = |from: isize, to: isize, sx: f64| {
+                base[0] = from as usize;
                 let first = self.linear(&base);
-                let r = list.start[first] as usize..list.start[first + 3] as usize;
+                let r = list.start[first] as usize
+                    ..list.start[first + (to - from) as usize + 1] as usize;
                 if !r.is_empty() {
-                    f(r, shift);
-                }
-                continue;
-            }
-            // Edge of the grid along x: cell by cell, wrapping if periodic.
-            let span = if nx < 3 { nx as isize } else { 3 };
-            let from = if nx < 3 { 0 } else { lo };
-            for cx in from..from + span {
-                let mut s = shift;
-                let x = if cx < 0 || cx >= nx as isize {
-                    if !self.periodic[0] {
-                        continue;
-                    }
-                    s[0] = if cx < 0 {
-                        -self.length[0]
-                    } else {
-                        self.length[0]
-                    };
-                    cx.rem_euclid(nx as isize) as usize
-                } else {
-                    cx as usize
-                };
-                base[0] = x;
-                let cell = self.linear(&base);
-                let r = list.start[cell] as usize..list.start[cell + 1] as usize;
-                if !r.is_empty() {
+                    let mut s = shift;
+                    s[0] = sx;
                     f(r, s);
+                }
+            };
+            emit(lo.max(0), hi.min(nx - 1), 0.0);
+            if self.periodic[0] {
+                if lo < 0 {
+                    emit(lo + nx, nx - 1, -self.length[0]);
+                }
+                if hi >= nx {
+                    emit(0, hi - nx, self.length[0]);
                 }
             }
         }

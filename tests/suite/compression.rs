@@ -60,7 +60,8 @@ fn release(pressure: f64) {
     let (rho0, c) = (1000.0, 1450.0);
     let rho = rho0 + pressure / (c * c);
     let mass = common::global(&sim, "mass");
-    assert!(mass.iter().all(|m| *m == mass[0]), "mass changed");
+    // Particle masses never change; the sum is rounded in the current particle order.
+    assert!(mass.iter().all(|m| (m - mass[0]).abs() <= 1e-12 * mass[0]), "mass changed");
     let e0 = mass[0] * stored_energy(rho, rho0, c);
     let ke = common::global(&sim, "kinetic");
     let peak = ke.iter().fold(0.0f64, |a, b| a.max(*b));
@@ -113,7 +114,7 @@ fn shock_tube_at_12_percent_compression() {
     );
     sim.run().expect("the shock tube runs");
     let mass = common::global(&sim, "mass");
-    assert!(mass.iter().all(|m| *m == mass[0]));
+    assert!(mass.iter().all(|m| (m - mass[0]).abs() <= 1e-12 * mass[0]));
     let pmax = common::global(&sim, "max_pressure");
     // Reflection at a rigid wall at most doubles the shock's jump (half the initial jump for
     // equal impedances); overshoot of the artificial viscosity stays well within 2×.

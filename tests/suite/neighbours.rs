@@ -5,7 +5,7 @@
 //! summed in axis order), so a pair that sits exactly at the radius is decided the same way by
 //! both, and any difference is a cell the search failed to visit (or visited twice).
 
-use rupture::geom::cells::{CellList, Grid, permute};
+use rupture::geom::cells::{CellList, Grid, REACH, permute};
 use rupture::geom::lattice;
 
 /// SplitMix64: a small deterministic generator, enough to scatter test points.
@@ -173,8 +173,8 @@ fn check<const D: usize>(
     let grid = Grid::new(min, max, radii[1], periodic);
     for a in 0..D {
         assert!(
-            grid.cell[a] >= radii[1],
-            "{name}: axis {a} has cells {} narrower than the radius {}",
+            grid.cell[a] * REACH as f64 >= radii[1],
+            "{name}: axis {a} has cells {} narrower than the radius / REACH {}",
             grid.cell[a],
             radii[1]
         );
@@ -311,7 +311,10 @@ fn short_axes() {
         ([0.0, 0.0], [1.5, 3.1], [false, true]),
     ] {
         let grid = Grid::new(min, max, 1.0001 * r, periodic);
-        assert!(grid.n.iter().any(|&n| n < 3));
+        assert!(
+            grid.n.iter().any(|&n| n < 2 * REACH + 1),
+            "an axis shorter than the stencil"
+        );
         let x: Vec<[f64; 2]> = (0..500).map(|_| rng.point(min, max)).collect();
         check("short axis 2-D", min, max, periodic, &x, r);
     }
@@ -328,7 +331,8 @@ fn short_axes() {
     }
 }
 
-/// A periodic axis of exactly three cells: the images on both sides are distinct cells.
+/// A periodic axis just over three radii long (the shortest allowed: 6 cells of r/2): the
+/// images on both sides are distinct cells.
 #[test]
 fn periodic_axis_with_three_cells() {
     let mut rng = Rng(5);
@@ -336,7 +340,11 @@ fn periodic_axis_with_three_cells() {
     for len in [3.0003, 3.5, 3.99] {
         let (min, max) = ([0.0, 0.0, 0.0], [len, len, len]);
         let grid = Grid::new(min, max, 1.0001 * r, [true; 3]);
-        assert_eq!(grid.n, [3, 3, 3]);
+        assert!(
+            grid.n.iter().all(|&n| n >= 3 * REACH && n <= 4 * REACH),
+            "{:?}",
+            grid.n
+        );
         let x: Vec<[f64; 3]> = (0..700).map(|_| rng.point(min, max)).collect();
         for p in periodic_masks::<3>() {
             check("three cells 3-D", min, max, p, &x, r);
