@@ -34,7 +34,10 @@ pub fn reference_error(series: &CsvSeries, reference: &Reference) -> Option<f64>
         if tr < lo || tr > hi {
             continue;
         }
-        let ys = interpolate(&t, &y, tr)?;
+        // Reference points past the end of the run do not count.
+        let Some(ys) = interpolate(&t, &y, tr) else {
+            continue;
+        };
         sum += ((ys - yr) / yr).abs();
         n += 1;
     }

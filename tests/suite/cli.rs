@@ -156,3 +156,65 @@ fn check_prints_the_plan() {
     );
     stable_step(&stdout);
 }
+
+/// `rupture convergence` runs the levels coarse to fine and writes the table and both plots.
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "release only: run with cargo test --release"
+)]
+fn convergence_writes_table_and_plots() {
+    let out = common::tempdir();
+    let dir = out.path().to_str().unwrap();
+    let stdout = rupture_ok(&[
+        os("convergence"),
+        os("inputs/dam_break_2d.toml"),
+        os("--levels"),
+        os("2"),
+        os("--out"),
+        os(dir),
+        os("--set"),
+        os("sph.spacing=0.08"),
+        os("--set"),
+        os("run.end_time=0.2"),
+    ]);
+    assert!(
+        stdout.contains("particles") && stdout.contains("order"),
+        "{stdout}"
+    );
+    let (header, rows) = rupture::output::read_csv(&out.path().join("convergence.csv")).unwrap();
+    assert_eq!(
+        header,
+        ["spacing", "particles", "error", "wall_seconds", "steps"]
+    );
+    assert_eq!(rows.len(), 2);
+    assert!(rows[0][0] > rows[1][0], "coarse level first");
+    assert!(
+        rows.iter()
+            .all(|r| r[2].is_finite() && r[2] > 0.0 && r[3] > 0.0)
+    );
+    for png in ["convergence.png", "convergence_cost.png"] {
+        let bytes = std::fs::read(out.path().join(png)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{png} is not a PNG");
+    }
+}
+
+/// `rupture bench` reports the throughput in the field's units.
+#[test]
+fn bench_reports_throughput() {
+    let stdout = rupture_ok(&[
+        os("bench"),
+        os("--particles"),
+        os("2000"),
+        os("--steps"),
+        os("2"),
+    ]);
+    for unit in [
+        "particle-steps/s",
+        "pair interactions/s",
+        "mean neighbours",
+        "B/particle",
+    ] {
+        assert!(stdout.contains(unit), "no `{unit}` in:\n{stdout}");
+    }
+}

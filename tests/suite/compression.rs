@@ -61,7 +61,10 @@ fn release(pressure: f64) {
     let rho = rho0 + pressure / (c * c);
     let mass = common::global(&sim, "mass");
     // Particle masses never change; the sum is rounded in the current particle order.
-    assert!(mass.iter().all(|m| (m - mass[0]).abs() <= 1e-12 * mass[0]), "mass changed");
+    assert!(
+        mass.iter().all(|m| (m - mass[0]).abs() <= 1e-12 * mass[0]),
+        "mass changed"
+    );
     let e0 = mass[0] * stored_energy(rho, rho0, c);
     let ke = common::global(&sim, "kinetic");
     let peak = ke.iter().fold(0.0f64, |a, b| a.max(*b));

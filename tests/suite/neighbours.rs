@@ -341,7 +341,7 @@ fn periodic_axis_with_three_cells() {
         let (min, max) = ([0.0, 0.0, 0.0], [len, len, len]);
         let grid = Grid::new(min, max, 1.0001 * r, [true; 3]);
         assert!(
-            grid.n.iter().all(|&n| n >= 3 * REACH && n <= 4 * REACH),
+            grid.n.iter().all(|n| (3 * REACH..=4 * REACH).contains(n)),
             "{:?}",
             grid.n
         );

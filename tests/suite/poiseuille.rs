@@ -63,3 +63,39 @@ fn poiseuille_transient_and_steady_profile() {
         "centre velocity {u_end:e} m/s"
     );
 }
+
+/// Convergence: the steady-profile error at dx = L/10, L/20, L/40 (measured 1.9 %, 0.59 %,
+/// 0.21 % of u_max: observed orders 1.7 and 1.5) must fall with an observed order of at least
+/// 1.3 between each pair of levels: between the first order of the wall treatment near the
+/// plates and the second order of the interior.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn poiseuille_error_converges() {
+    let mut errors = Vec::new();
+    for n in [10.0, 20.0, 40.0] {
+        let dx = L / n;
+        let out = common::tempdir();
+        let set = [
+            "output.vtk=false".to_string(),
+            format!("sph.spacing={dx:e}"),
+            "run.end_time=0.8".to_string(),
+            // A period of 12 coarse spacings (≥ three kernel supports at every level).
+            "run.domain.max=[0.0012, 0.0015]".to_string(),
+            "part[0].region.box.max=[0.0012, 0.001]".to_string(),
+            "part[1].tank.max=[0.0012, 0.001]".to_string(),
+        ];
+        let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
+        let mut sim = common::build_file("inputs/poiseuille_2d.toml", &set, out.path());
+        sim.run().expect("runs");
+        errors.push((dx, max_error(&sim, sim.time())));
+    }
+    eprintln!("Poiseuille max error vs dx: {errors:?}");
+    for k in 0..2 {
+        let order = (errors[k].1 / errors[k + 1].1).ln() / 2f64.ln();
+        assert!(
+            order >= 1.3,
+            "observed order {order:.2} between levels {k} and {}: {errors:?}",
+            k + 1
+        );
+    }
+}
