@@ -415,6 +415,8 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
                         .collect(),
                 )
             }
+            // Solid-part probes are answered by their part.
+            Probe::NodeDisplacement(_) | Probe::ShellEnergy(_) => None,
         }
     }
 
@@ -422,11 +424,11 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
         let l = &self.liquid;
         let props = &self.props;
         let chunks: Vec<Globals> = (0..l.len())
-            .collect::<Vec<_>>()
-            .par_chunks(CHUNK)
-            .map(|c| {
-                let mut g = Globals::EMPTY;
-                for &i in c {
+            .into_par_iter()
+            .fold_chunks(
+                CHUNK,
+                || Globals::EMPTY,
+                |mut g, i| {
                     let m = l.mass[i];
                     let v2: f64 = l.v[i].iter().map(|x| x * x).sum();
                     let gx: f64 = (0..D)
@@ -437,9 +439,9 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
                     g.mass += m;
                     g.max_pressure = g.max_pressure.max(l.p[i]);
                     g.max_speed = g.max_speed.max(v2.sqrt());
-                }
-                g
-            })
+                    g
+                },
+            )
             .collect();
         chunks.into_iter().fold(Globals::EMPTY, Globals::combine)
     }

@@ -383,52 +383,55 @@ impl<const D: usize, K: Kernel> System<D, K> {
         let l = &self.liquid;
         let w = &self.wall;
         let per_chunk: Vec<[f64; D]> = (0..w.len())
-            .collect::<Vec<_>>()
-            .par_chunks(1024)
-            .map(|chunk| {
-                let mut total = [0.0; D];
-                for &j in chunk {
-                    if w.part[j] != part {
-                        continue;
+            .into_par_iter()
+            .fold_chunks(
+                1024,
+                || [0.0; D],
+                |mut total, j| {
+                    if w.part[j] == part {
+                        let xw = w.x[j];
+                        let rhow = w.rho[j];
+                        let mw = rhow * vw_vol;
+                        let pw = w.p[j] / (rhow * rhow);
+                        grid.for_each_neighbour_run(
+                            &self.cells_l,
+                            &grid.coords(&xw),
+                            |run, shift| {
+                                for i in run {
+                                    let mut d = [0.0; D];
+                                    let mut r2 = 0.0;
+                                    for q in 0..D {
+                                        d[q] = l.x[i][q] + shift[q] - xw[q];
+                                        r2 += d[q] * d[q];
+                                    }
+                                    if r2 >= r2max {
+                                        continue;
+                                    }
+                                    let f = k.grad_factor(r2.sqrt());
+                                    let rhoi = l.rhop[i];
+                                    let mut vdr = 0.0;
+                                    for q in 0..D {
+                                        vdr += (l.vp[i][q] - w.vv[j][q]) * d[q];
+                                    }
+                                    let mut pij = l.p[i] / (rhoi * rhoi) + pw;
+                                    if vdr < 0.0 {
+                                        let mu = h * vdr / (r2 + eps);
+                                        pij += (-alpha * l.c[i] * mu + beta * mu * mu)
+                                            / (0.5 * (rhoi + rhow));
+                                    }
+                                    // Liquid particle i feels −m_w pij ∇W along d = x_i − x_w; the wall
+                                    // feels the opposite, weighted by m_i.
+                                    let s = l.mass[i] * mw * pij * f;
+                                    for q in 0..D {
+                                        total[q] += s * d[q];
+                                    }
+                                }
+                            },
+                        );
                     }
-                    let xw = w.x[j];
-                    let rhow = w.rho[j];
-                    let mw = rhow * vw_vol;
-                    let pw = w.p[j] / (rhow * rhow);
-                    grid.for_each_neighbour_run(&self.cells_l, &grid.coords(&xw), |run, shift| {
-                        for i in run {
-                            let mut d = [0.0; D];
-                            let mut r2 = 0.0;
-                            for q in 0..D {
-                                d[q] = l.x[i][q] + shift[q] - xw[q];
-                                r2 += d[q] * d[q];
-                            }
-                            if r2 >= r2max {
-                                continue;
-                            }
-                            let f = k.grad_factor(r2.sqrt());
-                            let rhoi = l.rhop[i];
-                            let mut vdr = 0.0;
-                            for q in 0..D {
-                                vdr += (l.vp[i][q] - w.vv[j][q]) * d[q];
-                            }
-                            let mut pij = l.p[i] / (rhoi * rhoi) + pw;
-                            if vdr < 0.0 {
-                                let mu = h * vdr / (r2 + eps);
-                                pij +=
-                                    (-alpha * l.c[i] * mu + beta * mu * mu) / (0.5 * (rhoi + rhow));
-                            }
-                            // Liquid particle i feels −m_w pij ∇W along d = x_i − x_w; the wall
-                            // feels the opposite, weighted by m_i.
-                            let s = l.mass[i] * mw * pij * f;
-                            for q in 0..D {
-                                total[q] += s * d[q];
-                            }
-                        }
-                    });
-                }
-                total
-            })
+                    total
+                },
+            )
             .collect();
         let mut f = [0.0; D];
         for c in per_chunk {

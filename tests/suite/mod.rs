@@ -4,6 +4,7 @@ mod acoustic;
 mod cli;
 mod compression;
 mod dam_break;
+mod driver;
 mod hydrostatic;
 mod kernels;
 mod neighbours;
