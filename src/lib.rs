@@ -10,6 +10,7 @@
 pub mod bench;
 pub mod convergence;
 pub mod geom;
+pub mod material;
 pub mod output;
 pub mod scene;
 pub mod sim;

@@ -7,6 +7,7 @@ mod dam_break;
 mod driver;
 mod hydrostatic;
 mod kernels;
+mod material;
 mod neighbours;
 mod output_files;
 mod poiseuille;
