@@ -13,5 +13,6 @@ pub mod geom;
 pub mod material;
 pub mod output;
 pub mod scene;
+pub mod shell;
 pub mod sim;
 pub mod sph;

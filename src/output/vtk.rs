@@ -166,6 +166,118 @@ pub fn write_polydata(path: &Path, cloud: &PointCloud) -> io::Result<()> {
     write_atomic(path, &polydata_xml(cloud))
 }
 
+/// A mesh of quadrilaterals (VTK_QUAD, type 9) with point and cell fields, written as one
+/// UnstructuredGrid piece (shell parts).
+#[derive(Debug, Clone)]
+pub struct QuadMesh<'a> {
+    pub points: &'a [[f64; 3]],
+    /// Point indices of each quad, counter-clockwise.
+    pub quads: &'a [[u32; 4]],
+    /// One tuple per point.
+    pub point_fields: Vec<Field<'a>>,
+    /// One tuple per quad.
+    pub cell_fields: Vec<Field<'a>>,
+}
+
+impl QuadMesh<'_> {
+    /// Checks tuple counts, name uniqueness and point indices.
+    pub fn validate(&self) -> io::Result<()> {
+        let bad = |msg: String| Err(io::Error::new(io::ErrorKind::InvalidInput, msg));
+        for (fields, n, what) in [
+            (&self.point_fields, self.points.len(), "points"),
+            (&self.cell_fields, self.quads.len(), "cells"),
+        ] {
+            for (i, f) in fields.iter().enumerate() {
+                if f.name().is_empty() {
+                    return bad(format!("field #{i} has an empty name"));
+                }
+                if f.len() != n {
+                    return bad(format!(
+                        "field '{}' has {} values for {n} {what}",
+                        f.name(),
+                        f.len()
+                    ));
+                }
+                if fields[..i].iter().any(|g| g.name() == f.name()) {
+                    return bad(format!("duplicate field name '{}'", f.name()));
+                }
+            }
+        }
+        if let Some(q) = self
+            .quads
+            .iter()
+            .find(|q| q.iter().any(|&i| i as usize >= self.points.len()))
+        {
+            return bad(format!(
+                "quad {q:?} refers to a point beyond {}",
+                self.points.len()
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn fields_xml(s: &mut String, fields: &[Field]) {
+    for f in fields {
+        match f {
+            Field::Scalar { name, data } => {
+                data_array(s, data.vtk_type(), name, 1, &data.le_bytes())
+            }
+            Field::Vector { name, data } => data_array(s, "Float64", name, 3, &vec3_bytes(data)),
+        }
+    }
+}
+
+/// Renders `mesh` as a VTK XML UnstructuredGrid document (same encoding as the PolyData
+/// writer). [`write_unstructured`] validates first.
+pub fn unstructured_xml(mesh: &QuadMesh) -> Vec<u8> {
+    let n = mesh.points.len();
+    let nc = mesh.quads.len();
+    let mut s = String::with_capacity(512 + (n + nc) * 40 * (2 + mesh.point_fields.len()));
+    s.push_str("<?xml version=\"1.0\"?>\n");
+    s.push_str(
+        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
+         header_type=\"UInt64\">\n",
+    );
+    s.push_str("  <UnstructuredGrid>\n");
+    let _ = writeln!(
+        s,
+        "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{nc}\">"
+    );
+    s.push_str("      <PointData>\n");
+    fields_xml(&mut s, &mesh.point_fields);
+    s.push_str("      </PointData>\n");
+    s.push_str("      <CellData>\n");
+    fields_xml(&mut s, &mesh.cell_fields);
+    s.push_str("      </CellData>\n");
+    s.push_str("      <Points>\n");
+    data_array(&mut s, "Float64", "Points", 3, &vec3_bytes(mesh.points));
+    s.push_str("      </Points>\n");
+    s.push_str("      <Cells>\n");
+    let conn: Vec<u8> = mesh
+        .quads
+        .iter()
+        .flatten()
+        .flat_map(|&i| (i as i64).to_le_bytes())
+        .collect();
+    let offs: Vec<u8> = (1..=nc as i64)
+        .flat_map(|i| (4 * i).to_le_bytes())
+        .collect();
+    let types: Vec<u8> = vec![9u8; nc];
+    data_array(&mut s, "Int64", "connectivity", 1, &conn);
+    data_array(&mut s, "Int64", "offsets", 1, &offs);
+    data_array(&mut s, "UInt8", "types", 1, &types);
+    s.push_str("      </Cells>\n");
+    s.push_str("    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
+    s.into_bytes()
+}
+
+/// Validates `mesh` and writes it to `path` atomically.
+pub fn write_unstructured(path: &Path, mesh: &QuadMesh) -> io::Result<()> {
+    mesh.validate()?;
+    write_atomic(path, &unstructured_xml(mesh))
+}
+
 fn vec3_bytes(v: &[[f64; 3]]) -> Vec<u8> {
     v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect()
 }

@@ -192,9 +192,10 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "material",
-        &["liquid"],
+        &["liquid", "elastic"],
         |src, path, kind, v| match kind {
             "liquid" => Ok(Material::Liquid(typed(src, path, v)?)),
+            "elastic" => Ok(Material::Elastic(typed(src, path, v)?)),
             _ => unreachable!("kinds checked by tagged_array"),
         },
     )?;
@@ -202,10 +203,11 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "part",
-        &["sph", "walls"],
+        &["sph", "walls", "shell"],
         |src, path, kind, v| {
             Ok(match kind {
                 "sph" => Part::Sph(typed(src, path, v)?),
+                "shell" => Part::Shell(typed(src, path, v)?),
                 _ => Part::Walls(typed(src, path, v)?),
             })
         },
@@ -221,10 +223,18 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "probe",
-        &["point", "front", "wall_force"],
+        &[
+            "point",
+            "front",
+            "wall_force",
+            "node_displacement",
+            "shell_energy",
+        ],
         |src, path, kind, v| {
             Ok(match kind {
                 "point" => Probe::Point(typed(src, path, v)?),
+                "node_displacement" => Probe::NodeDisplacement(typed(src, path, v)?),
+                "shell_energy" => Probe::ShellEnergy(typed(src, path, v)?),
                 "front" => Probe::Front(typed(src, path, v)?),
                 _ => Probe::WallForce(typed(src, path, v)?),
             })

@@ -19,6 +19,7 @@ pub fn build(scene: &Scene, out_dir: PathBuf) -> Simulation {
     if let Some(sph) = crate::sph::build::build(scene) {
         parts.push(sph);
     }
+    parts.extend(crate::shell::build(scene));
     Simulation::new(scene, parts, out_dir)
 }
 

@@ -171,15 +171,30 @@ fn default_gamma() -> f64 {
     7.0
 }
 
+/// `[[material]]` with `kind = "elastic"`: isotropic linear elastic solid (shells).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticSolid {
+    pub name: String,
+    /// [kg/m³]
+    pub density: f64,
+    /// Young's modulus E [Pa].
+    pub young: f64,
+    /// Poisson's ratio ν.
+    pub poisson: f64,
+}
+
 #[derive(Debug, Clone)]
 pub enum Material {
     Liquid(Liquid),
+    Elastic(ElasticSolid),
 }
 
 impl Material {
     pub fn name(&self) -> &str {
         match self {
             Material::Liquid(l) => &l.name,
+            Material::Elastic(e) => &e.name,
         }
     }
 }
@@ -234,10 +249,100 @@ fn default_layers() -> usize {
     3
 }
 
+/// `mesh.rectangle`: a flat nx × ny grid of quads in the plane z = origin[2].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RectangleMesh {
+    /// Corner [x, y, z] [m].
+    pub origin: Vec<f64>,
+    /// Side lengths [a, b] along x and y [m].
+    pub size: Vec<f64>,
+    /// Cells [nx, ny].
+    pub cells: Vec<usize>,
+}
+
+/// `mesh = { rectangle = {...} }`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellMesh {
+    pub rectangle: RectangleMesh,
+}
+
+/// Support of the four edges of a rectangular shell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShellBoundary {
+    /// Every translation and rotation of the edge nodes fixed.
+    Clamped,
+    /// Edge translations (w and in-plane) fixed, rotations free ("soft" support).
+    SimplySupported,
+    /// As simply_supported, and the rotation about the edge normal fixed too ("hard"
+    /// support: the Kirchhoff condition w = ∂w/∂s = 0 along the edge).
+    SimplySupportedHard,
+    /// Nothing fixed.
+    Free,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureHistory {
+    /// Full value from t = 0.
+    #[default]
+    Step,
+    /// Linear from 0 to the value over `ramp_time`, then constant.
+    Ramp,
+}
+
+/// `pressure = { value, history, ramp_time }`: uniform pressure along the shell normal.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureLoad {
+    /// [Pa]; positive pushes along the normal e_x × e_y of the mesh (+z for a rectangle).
+    pub value: f64,
+    #[serde(default)]
+    pub history: PressureHistory,
+    /// [s], needed with history = "ramp".
+    #[serde(default)]
+    pub ramp_time: Option<f64>,
+}
+
+/// `[[part]]` with `kind = "shell"`: Belytschko–Lin–Tsay quads.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellPart {
+    pub name: String,
+    /// A material with kind = "elastic".
+    pub material: String,
+    /// [m]
+    pub thickness: f64,
+    pub mesh: ShellMesh,
+    pub boundary: ShellBoundary,
+    #[serde(default)]
+    pub pressure: Option<PressureLoad>,
+    /// Mass-proportional damping coefficient [1/s] (a = F/m − c v); 0 if absent.
+    #[serde(default)]
+    pub damping: f64,
+    /// Gauss points through the thickness.
+    #[serde(default = "default_shell_layers")]
+    pub layers: usize,
+    /// Stiffness hourglass coefficient (LS-DYNA convention).
+    #[serde(default = "default_hourglass")]
+    pub hourglass: f64,
+}
+
+fn default_shell_layers() -> usize {
+    5
+}
+
+fn default_hourglass() -> f64 {
+    0.1
+}
+
 #[derive(Debug, Clone)]
 pub enum Part {
     Sph(SphPart),
     Walls(WallsPart),
+    Shell(ShellPart),
 }
 
 impl Part {
@@ -245,6 +350,7 @@ impl Part {
         match self {
             Part::Sph(p) => &p.name,
             Part::Walls(p) => &p.name,
+            Part::Shell(p) => &p.name,
         }
     }
 }
@@ -302,11 +408,32 @@ pub struct WallForceProbe {
     pub part: String,
 }
 
+/// `[[probe]]` with `kind = "node_displacement"`: displacement of the shell node nearest to
+/// `position` (initial configuration); columns name.x, name.y, name.z [m].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeDisplacementProbe {
+    pub name: String,
+    pub part: String,
+    pub position: Vec<f64>,
+}
+
+/// `[[probe]]` with `kind = "shell_energy"`: columns name.kinetic, name.internal,
+/// name.hourglass, name.external_work [J].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellEnergyProbe {
+    pub name: String,
+    pub part: String,
+}
+
 #[derive(Debug, Clone)]
 pub enum Probe {
     Point(PointProbe),
     Front(FrontProbe),
     WallForce(WallForceProbe),
+    NodeDisplacement(NodeDisplacementProbe),
+    ShellEnergy(ShellEnergyProbe),
 }
 
 impl Probe {
@@ -315,7 +442,17 @@ impl Probe {
             Probe::Point(p) => &p.name,
             Probe::Front(p) => &p.name,
             Probe::WallForce(p) => &p.name,
+            Probe::NodeDisplacement(p) => &p.name,
+            Probe::ShellEnergy(p) => &p.name,
         }
+    }
+
+    /// Probes that read SPH particles (the others read a named solid part).
+    pub fn reads_sph(&self) -> bool {
+        matches!(
+            self,
+            Probe::Point(_) | Probe::Front(_) | Probe::WallForce(_)
+        )
     }
 }
 

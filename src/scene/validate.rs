@@ -140,6 +140,27 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     ));
                 }
             }
+            Material::Elastic(e) => {
+                positive(
+                    src,
+                    &p.key("density"),
+                    e.density,
+                    "the density in kg/m³, e.g. density = 7860.0",
+                )?;
+                positive(
+                    src,
+                    &p.key("young"),
+                    e.young,
+                    "Young's modulus in Pa, e.g. young = 200e9",
+                )?;
+                if !(e.poisson.is_finite() && e.poisson > -1.0 && e.poisson < 0.5) {
+                    return Err(src.error(
+                        &p.key("poisson"),
+                        format!("poisson = {} is outside (−1, 0.5)", e.poisson),
+                        "give Poisson's ratio, e.g. poisson = 0.3",
+                    ));
+                }
+            }
         }
     }
 
@@ -219,6 +240,13 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
             Part::Sph(sp) => {
                 match s.material(&sp.material) {
                     Some(Material::Liquid(_)) => {}
+                    Some(_) => {
+                        return Err(src.error(
+                            &p.key("material"),
+                            format!("material `{}` is not a liquid", sp.material),
+                            "name a [[material]] with kind = \"liquid\"",
+                        ));
+                    }
                     None => {
                         let known: Vec<_> =
                             s.materials.iter().map(|m| m.name().to_string()).collect();
@@ -306,6 +334,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     vector(src, &p.key("velocity"), v, dim)?;
                 }
             }
+            Part::Shell(sh) => shell_part(src, s, &p, sh)?,
         }
     }
 
@@ -338,7 +367,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 "give each probe its own name",
             ));
         }
-        if !has_sph {
+        if pr.reads_sph() && !has_sph {
             return Err(src.error(
                 &p,
                 "this probe reads SPH particles but the scene has none",
@@ -376,6 +405,11 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     ));
                 }
             }
+            Probe::NodeDisplacement(nd) => {
+                shell_named(src, s, &p.key("part"), &nd.part)?;
+                vector(src, &p.key("position"), &nd.position, 3)?;
+            }
+            Probe::ShellEnergy(se) => shell_named(src, s, &p.key("part"), &se.part)?,
         }
     }
 
@@ -399,6 +433,122 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
         }
     }
     Ok(())
+}
+
+/// Largest number of Gauss points through a shell's thickness.
+pub const SHELL_LAYERS_MAX: usize = 10;
+
+fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<(), SceneError> {
+    if s.run.dimension != 3 {
+        return Err(src.error(p, "a shell part needs a 3-D scene", "set run.dimension = 3"));
+    }
+    match s.material(&sh.material) {
+        Some(Material::Elastic(_)) => {}
+        Some(_) => {
+            return Err(src.error(
+                &p.key("material"),
+                format!("material `{}` is not a solid", sh.material),
+                "name a [[material]] with kind = \"elastic\"",
+            ));
+        }
+        None => {
+            return Err(src.error(
+                &p.key("material"),
+                format!("no material named `{}`", sh.material),
+                "add a [[material]] with kind = \"elastic\" and this name",
+            ));
+        }
+    }
+    positive(
+        src,
+        &p.key("thickness"),
+        sh.thickness,
+        "the shell thickness in m, e.g. thickness = 1.0e-3",
+    )?;
+    let r = &sh.mesh.rectangle;
+    let rp = p.key("mesh").key("rectangle");
+    vector(src, &rp.key("origin"), &r.origin, 3)?;
+    vector(src, &rp.key("size"), &r.size, 2)?;
+    for k in 0..2 {
+        positive(
+            src,
+            &rp.key("size").index(k),
+            r.size[k],
+            "give the side lengths [a, b] in m",
+        )?;
+    }
+    if r.cells.len() != 2 || r.cells.contains(&0) {
+        return Err(src.error(
+            &rp.key("cells"),
+            format!("cells = {:?}", r.cells),
+            "give two positive cell counts, e.g. cells = [20, 20]",
+        ));
+    }
+    if !(1..=SHELL_LAYERS_MAX).contains(&sh.layers) {
+        return Err(src.error(
+            &p.key("layers"),
+            format!("layers = {}", sh.layers),
+            format!("use 1 to {SHELL_LAYERS_MAX} through-thickness points (5 is usual)"),
+        ));
+    }
+    nonneg(
+        src,
+        &p.key("damping"),
+        sh.damping,
+        "give the mass-proportional damping in 1/s, or remove it",
+    )?;
+    nonneg(
+        src,
+        &p.key("hourglass"),
+        sh.hourglass,
+        "use hourglass = 0.1 (0.05–0.15 is usual)",
+    )?;
+    if let Some(q) = &sh.pressure {
+        let qp = p.key("pressure");
+        if !q.value.is_finite() {
+            return Err(src.error(
+                &qp.key("value"),
+                "not a finite pressure",
+                "give the pressure in Pa",
+            ));
+        }
+        match (q.history, q.ramp_time) {
+            (PressureHistory::Ramp, Some(t)) => positive(
+                src,
+                &qp.key("ramp_time"),
+                t,
+                "the time to reach the full pressure in s",
+            )?,
+            (PressureHistory::Ramp, None) => {
+                return Err(src.error(
+                    &qp,
+                    "history = \"ramp\" needs ramp_time",
+                    "add ramp_time = <s>",
+                ));
+            }
+            (PressureHistory::Step, Some(_)) => {
+                return Err(src.error(
+                    &qp.key("ramp_time"),
+                    "ramp_time is given but history = \"step\"",
+                    "remove ramp_time or write history = \"ramp\"",
+                ));
+            }
+            (PressureHistory::Step, None) => {}
+        }
+    }
+    Ok(())
+}
+
+fn shell_named(src: &Source, s: &Scene, path: &KeyPath, name: &str) -> Result<(), SceneError> {
+    if matches!(s.part(name), Some(Part::Shell(_))) {
+        Ok(())
+    } else {
+        Err(src.error(
+            path,
+            format!("no shell part named `{name}`"),
+            "name a part with kind = \"shell\"",
+        ))
+    }
 }
 
 fn gravity_acts_on(s: &Scene, part: &str) -> bool {

@@ -343,7 +343,12 @@ impl Simulation {
             g.kinetic,
             g.potential,
             g.mass,
-            g.max_pressure,
+            // 0 in a scene without liquid.
+            if g.max_pressure.is_finite() {
+                g.max_pressure
+            } else {
+                0.0
+            },
             g.max_speed,
         ]);
     }

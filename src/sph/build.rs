@@ -98,7 +98,7 @@ fn extent_along(b: &BoxSpec, dir: &[f64]) -> (f64, f64) {
 fn liquid_of<'a>(scene: &'a Scene, p: &SphPart) -> &'a Liquid {
     match scene.material(&p.material) {
         Some(Material::Liquid(l)) => l,
-        None => unreachable!("validated: every SPH part names a liquid"),
+        _ => unreachable!("validated: every SPH part names a liquid"),
     }
 }
 

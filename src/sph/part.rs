@@ -416,6 +416,7 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
                 )
             }
             // Solid-part probes are answered by their part.
+            Probe::NodeDisplacement(_) | Probe::ShellEnergy(_) => None,
         }
     }
 

@@ -222,11 +222,21 @@ fn bench_reports_throughput() {
 /// Ctrl-C (SIGINT) stops a run after the current step with a checkpoint and the command that
 /// continues it.
 #[test]
-#[cfg_attr(debug_assertions, ignore = "release only: run with cargo test --release")]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "release only: run with cargo test --release"
+)]
 fn sigint_writes_a_checkpoint() {
     let out = common::tempdir();
     let child = Command::new(env!("CARGO_BIN_EXE_rupture"))
-        .args(["run", "inputs/dam_break_2d.toml", "-q", "--set", "output.vtk=false", "--out"])
+        .args([
+            "run",
+            "inputs/dam_break_2d.toml",
+            "-q",
+            "--set",
+            "output.vtk=false",
+            "--out",
+        ])
         .arg(out.path())
         .current_dir(common::root())
         .stdout(std::process::Stdio::piped())
@@ -235,12 +245,21 @@ fn sigint_writes_a_checkpoint() {
         .expect("start rupture");
     // Long enough for the run to be stepping (the full run takes tens of seconds).
     std::thread::sleep(std::time::Duration::from_millis(1500));
-    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
     assert!(status.success());
     let result = child.wait_with_output().expect("rupture ends");
     let stderr = String::from_utf8_lossy(&result.stderr);
-    assert!(!result.status.success(), "an interrupted run exits non-zero");
-    assert!(stderr.contains("interrupted") && stderr.contains("--restart"), "{stderr}");
+    assert!(
+        !result.status.success(),
+        "an interrupted run exits non-zero"
+    );
+    assert!(
+        stderr.contains("interrupted") && stderr.contains("--restart"),
+        "{stderr}"
+    );
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(out.path().join("checkpoint.bin").exists());
 }

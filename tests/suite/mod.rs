@@ -13,4 +13,5 @@ mod output_files;
 mod poiseuille;
 mod restart;
 mod scene_errors;
+mod shell;
 mod two_liquids;

@@ -1,0 +1,313 @@
+//! The Belytschko–Lin–Tsay quad: co-rotational frame, one in-plane point, Mindlin kinematics,
+//! velocity–strain (rate) form, Gauss points through the thickness, plane stress, and the
+//! Belytschko–Tsay stiffness hourglass control.
+//!
+//! Local kinematics (frame e1, e2, e3 fixed to the element): v_x = v̂_x + ẑ θ̂_y,
+//! v_y = v̂_y − ẑ θ̂_x, with θ̂ the nodal angular velocities in that frame. Stresses live in the
+//! co-rotational frame, so a rigid rotation leaves them unchanged without a Jaumann term.
+
+use crate::material::Elastic;
+
+pub type V3 = [f64; 3];
+
+#[inline]
+pub fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline]
+pub fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline]
+pub fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline]
+fn normalised(a: V3) -> V3 {
+    let n = dot(a, a).sqrt();
+    [a[0] / n, a[1] / n, a[2] / n]
+}
+
+/// Shear correction factor of a homogeneous Mindlin section.
+pub const SHEAR_CORRECTION: f64 = 5.0 / 6.0;
+
+/// The through-thickness integration rule and the section's elastic constants.
+#[derive(Debug, Clone)]
+pub struct Section {
+    pub thickness: f64,
+    /// (ζ ∈ (−1, 1), weight) of each Gauss point; weights sum to 2.
+    pub points: Vec<(f64, f64)>,
+    pub elastic: Elastic,
+    /// Stiffness hourglass coefficient r (LS-DYNA convention, same for all modes).
+    pub hourglass: f64,
+}
+
+impl Section {
+    pub fn new(thickness: f64, layers: usize, elastic: Elastic, hourglass: f64) -> Self {
+        Section {
+            thickness,
+            points: gauss_legendre(layers),
+            elastic,
+            hourglass,
+        }
+    }
+}
+
+/// Gauss–Legendre points and weights on (−1, 1), by Newton iteration on P_n.
+pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let pn = if n == 0 { 1.0 } else { p1 };
+            let pm = if n == 1 { 1.0 } else { p0 };
+            // P_n' = n (x P_n − P_{n−1}) / (x² − 1)
+            dp = n as f64 * (x * pn - pm) / (x * x - 1.0);
+            let dx = pn / dp;
+            x -= dx;
+            if dx.abs() < 1e-15 {
+                break;
+            }
+        }
+        out.push((x, 2.0 / ((1.0 - x * x) * dp * dp)));
+    }
+    out.reverse();
+    out
+}
+
+/// Per-element state: hourglass resultants (membrane x, y; bending x, y; transverse w).
+pub type Hourglass = [f64; 5];
+
+/// Stress of one through-thickness point: [σ_xx, σ_yy, σ_xy, τ_xz, τ_yz] (local frame).
+pub type PointStress = [f64; 5];
+
+/// What one element update returns.
+#[derive(Debug, Clone, Copy)]
+pub struct ElementOut {
+    /// Internal (resisting) force and moment of each node, global frame: [f; m].
+    pub force: [[f64; 6]; 4],
+    pub d_internal: f64,
+    pub d_hourglass: f64,
+    /// Outward unit normal e3 and area, for the pressure load.
+    pub normal: V3,
+    pub area: f64,
+    /// Resultants per unit length: N = [N_xx, N_yy, N_xy], M = [M_xx, M_yy, M_xy], Q = [Q_x, Q_y].
+    pub n: [f64; 3],
+    pub m: [f64; 3],
+    pub q: [f64; 2],
+    /// Characteristic length A / longest side.
+    pub length: f64,
+}
+
+/// Advances one element by `dt` with node positions `x`, velocities `v` and angular
+/// velocities `w` (all global), updating `stress` (one entry per section point) and `hg`.
+/// With dt = 0 it only evaluates the forces of the stored state.
+pub fn update(
+    sec: &Section,
+    x: &[V3; 4],
+    v: &[V3; 4],
+    w: &[V3; 4],
+    dt: f64,
+    stress: &mut [PointStress],
+    hg: &mut Hourglass,
+) -> ElementOut {
+    // Co-rotational frame.
+    let e3 = normalised(cross(sub(x[2], x[0]), sub(x[3], x[1])));
+    let r21 = sub(x[1], x[0]);
+    let s1 = sub(r21, {
+        let d = dot(r21, e3);
+        [d * e3[0], d * e3[1], d * e3[2]]
+    });
+    let e1 = normalised(s1);
+    let e2 = cross(e3, e1);
+    let c = [
+        0.25 * (x[0][0] + x[1][0] + x[2][0] + x[3][0]),
+        0.25 * (x[0][1] + x[1][1] + x[2][1] + x[3][1]),
+        0.25 * (x[0][2] + x[1][2] + x[2][2] + x[3][2]),
+    ];
+    let mut xl = [0.0; 4];
+    let mut yl = [0.0; 4];
+    let mut vl = [[0.0; 3]; 4];
+    let mut tl = [[0.0; 3]; 4];
+    for i in 0..4 {
+        let r = sub(x[i], c);
+        xl[i] = dot(r, e1);
+        yl[i] = dot(r, e2);
+        vl[i] = [dot(v[i], e1), dot(v[i], e2), dot(v[i], e3)];
+        tl[i] = [dot(w[i], e1), dot(w[i], e2), dot(w[i], e3)];
+    }
+    let area = 0.5 * ((xl[2] - xl[0]) * (yl[3] - yl[1]) + (xl[1] - xl[3]) * (yl[2] - yl[0]));
+    let k = 0.5 / area;
+    let b1 = [
+        k * (yl[1] - yl[3]),
+        k * (yl[2] - yl[0]),
+        k * (yl[3] - yl[1]),
+        k * (yl[0] - yl[2]),
+    ];
+    let b2 = [
+        k * (xl[3] - xl[1]),
+        k * (xl[0] - xl[2]),
+        k * (xl[1] - xl[3]),
+        k * (xl[2] - xl[0]),
+    ];
+
+    // Rates at the one in-plane point.
+    let (mut dm, mut kb, mut gs) = ([0.0; 3], [0.0; 3], [0.0; 2]);
+    for i in 0..4 {
+        dm[0] += b1[i] * vl[i][0];
+        dm[1] += b2[i] * vl[i][1];
+        dm[2] += b2[i] * vl[i][0] + b1[i] * vl[i][1];
+        kb[0] += b1[i] * tl[i][1];
+        kb[1] -= b2[i] * tl[i][0];
+        kb[2] += b2[i] * tl[i][1] - b1[i] * tl[i][0];
+        gs[0] += b1[i] * vl[i][2] + 0.25 * tl[i][1];
+        gs[1] += b2[i] * vl[i][2] - 0.25 * tl[i][0];
+    }
+
+    let h = sec.thickness;
+    let half = 0.5 * h;
+    let g = sec.elastic.shear_modulus();
+    let ks = SHEAR_CORRECTION * g;
+    let (mut n, mut m, mut q) = ([0.0; 3], [0.0; 3], [0.0; 2]);
+    let mut d_int = 0.0;
+    for (s, &(zeta, wt)) in stress.iter_mut().zip(&sec.points) {
+        let z = zeta * half;
+        let de = [
+            dt * (dm[0] + z * kb[0]),
+            dt * (dm[1] + z * kb[1]),
+            dt * (dm[2] + z * kb[2]),
+        ];
+        let dg = [dt * gs[0], dt * gs[1]];
+        let old = *s;
+        let ds = sec.elastic.stress(de);
+        s[0] += ds[0];
+        s[1] += ds[1];
+        s[2] += ds[2];
+        s[3] += ks * dg[0];
+        s[4] += ks * dg[1];
+        let vw = wt * half;
+        // Trapezoidal work of the increment: exact for the linear law.
+        d_int += vw
+            * 0.5
+            * ((old[0] + s[0]) * de[0]
+                + (old[1] + s[1]) * de[1]
+                + (old[2] + s[2]) * de[2]
+                + (old[3] + s[3]) * dg[0]
+                + (old[4] + s[4]) * dg[1]);
+        for j in 0..3 {
+            n[j] += vw * s[j];
+            m[j] += vw * z * s[j];
+        }
+        q[0] += vw * s[3];
+        q[1] += vw * s[4];
+    }
+    d_int *= area;
+
+    // Local internal forces from the virtual power of the resultants.
+    let mut fl = [[0.0; 6]; 4];
+    for i in 0..4 {
+        fl[i][0] = area * (b1[i] * n[0] + b2[i] * n[2]);
+        fl[i][1] = area * (b2[i] * n[1] + b1[i] * n[2]);
+        fl[i][2] = area * (b1[i] * q[0] + b2[i] * q[1]);
+        fl[i][3] = area * (-b2[i] * m[1] - b1[i] * m[2] - 0.25 * q[1]);
+        fl[i][4] = area * (b1[i] * m[0] + b2[i] * m[2] + 0.25 * q[0]);
+    }
+
+    // Hourglass: γ is orthogonal to the linear fields, so rigid and constant-strain motions
+    // give no hourglass rate.
+    let hv = [1.0, -1.0, 1.0, -1.0];
+    let hx: f64 = (0..4).map(|i| hv[i] * xl[i]).sum();
+    let hy: f64 = (0..4).map(|i| hv[i] * yl[i]).sum();
+    let gam: [f64; 4] = std::array::from_fn(|i| 0.25 * (hv[i] - hx * b1[i] - hy * b2[i]));
+    let bb: f64 = (0..4).map(|i| b1[i] * b1[i] + b2[i] * b2[i]).sum();
+    let r = sec.hourglass;
+    let e = sec.elastic.young();
+    let km = r * e * h * area * bb / 8.0;
+    let kbend = r * e * h * h * h * area * bb / 192.0;
+    let kw = r * ks * h * h * h * bb / 12.0;
+    let mut qd = [0.0; 5];
+    for i in 0..4 {
+        qd[0] += gam[i] * vl[i][0];
+        qd[1] += gam[i] * vl[i][1];
+        qd[2] += gam[i] * tl[i][0];
+        qd[3] += gam[i] * tl[i][1];
+        qd[4] += gam[i] * vl[i][2];
+    }
+    let kk = [km, km, kbend, kbend, kw];
+    let mut d_hg = 0.0;
+    for j in 0..5 {
+        let old = hg[j];
+        hg[j] += kk[j] * qd[j] * dt;
+        d_hg += 0.5 * (old + hg[j]) * qd[j] * dt;
+    }
+    for i in 0..4 {
+        fl[i][0] += gam[i] * hg[0];
+        fl[i][1] += gam[i] * hg[1];
+        fl[i][3] += gam[i] * hg[2];
+        fl[i][4] += gam[i] * hg[3];
+        fl[i][2] += gam[i] * hg[4];
+    }
+
+    // Back to the global frame (no drilling moment: fl[i][5] = 0).
+    let mut force = [[0.0; 6]; 4];
+    for i in 0..4 {
+        for a in 0..3 {
+            force[i][a] = fl[i][0] * e1[a] + fl[i][1] * e2[a] + fl[i][2] * e3[a];
+            force[i][3 + a] = fl[i][3] * e1[a] + fl[i][4] * e2[a];
+        }
+    }
+    let side = (0..4)
+        .map(|i| {
+            let d = sub(x[(i + 1) % 4], x[i]);
+            dot(d, d)
+        })
+        .fold(0.0, f64::max)
+        .sqrt();
+    ElementOut {
+        force,
+        d_internal: d_int,
+        d_hourglass: d_hg,
+        normal: e3,
+        area,
+        n,
+        m,
+        q,
+        length: area / side,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_rules_integrate_polynomials() {
+        for n in 1..=10 {
+            let pts = gauss_legendre(n);
+            // Exact up to degree 2n − 1.
+            for deg in 0..2 * n {
+                let num: f64 = pts.iter().map(|&(x, w)| w * x.powi(deg as i32)).sum();
+                let exact = if deg % 2 == 1 {
+                    0.0
+                } else {
+                    2.0 / (deg as f64 + 1.0)
+                };
+                assert!((num - exact).abs() < 1e-12, "n {n} degree {deg}: {num}");
+            }
+        }
+    }
+}

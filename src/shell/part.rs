@@ -1,0 +1,650 @@
+//! A shell part: nodes with translations and rotations, BLT elements, lumped masses, the
+//! kick–drift–kick step, energies, probes and VTU frames.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::element::{self, Hourglass, PointStress, Section, V3, dot};
+use super::mesh::RectangleGrid;
+use crate::material::Elastic;
+use crate::output::vtk::{Field, FieldData, QuadMesh, write_unstructured};
+use crate::scene::schema::{PressureHistory, PressureLoad, Probe, ShellBoundary};
+use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
+
+/// Safety factor on the element step (the LS-DYNA default TSSFAC).
+pub const STEP_SAFETY: f64 = 0.9;
+
+/// Stress resultants of the last force evaluation, per element: N (3), M (3), Q (2).
+type Resultants = [f64; 8];
+
+pub struct ShellPart {
+    name: String,
+    boundary: ShellBoundary,
+    cells: [usize; 2],
+    section: Section,
+    density: f64,
+    pub quads: Vec<[u32; 4]>,
+    /// Initial node positions.
+    pub x0: Vec<V3>,
+    pub x: Vec<V3>,
+    pub v: Vec<V3>,
+    /// Angular velocities (global frame).
+    pub w: Vec<V3>,
+    /// Net force and moment of the last evaluation: external − internal.
+    force: Vec<[f64; 6]>,
+    f_ext: Vec<V3>,
+    mass: Vec<f64>,
+    inertia: Vec<f64>,
+    /// Fixed degrees of freedom per node (3 translations, 3 rotations).
+    fixed: Vec<[bool; 6]>,
+    /// CSR node → (element, corner).
+    adj_start: Vec<usize>,
+    adj: Vec<(u32, u8)>,
+    stress: Vec<PointStress>,
+    hg: Vec<Hourglass>,
+    resultants: Vec<Resultants>,
+    pressure: Option<PressureLoad>,
+    damping: f64,
+    time: f64,
+    dt: f64,
+    min_length: f64,
+    e_internal: f64,
+    e_hourglass: f64,
+    w_external: f64,
+    e_damping: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct State {
+    x: Vec<V3>,
+    v: Vec<V3>,
+    w: Vec<V3>,
+    force: Vec<[f64; 6]>,
+    f_ext: Vec<V3>,
+    stress: Vec<PointStress>,
+    hg: Vec<Hourglass>,
+    time: f64,
+    energies: [f64; 4],
+}
+
+/// What a shell part is built from (the scene's keys, typed).
+pub struct ShellSpec<'a> {
+    pub name: &'a str,
+    pub elastic: Elastic,
+    pub density: f64,
+    pub thickness: f64,
+    pub layers: usize,
+    pub hourglass: f64,
+    pub grid: RectangleGrid,
+    pub boundary: ShellBoundary,
+    pub pressure: Option<PressureLoad>,
+    pub damping: f64,
+}
+
+impl ShellPart {
+    pub fn new(spec: ShellSpec) -> Self {
+        let section = Section::new(spec.thickness, spec.layers, spec.elastic, spec.hourglass);
+        let (x0, quads) = spec.grid.nodes_and_quads();
+        let [nx, ny] = spec.grid.cells;
+        let nn = x0.len();
+        let h = spec.thickness;
+        let mut mass = vec![0.0; nn];
+        let mut inertia = vec![0.0; nn];
+        let mut count = vec![0usize; nn];
+        let mut min_length = f64::INFINITY;
+        for q in &quads {
+            let xs = q.map(|i| x0[i as usize]);
+            let out = element::update(
+                &section,
+                &xs,
+                &[[0.0; 3]; 4],
+                &[[0.0; 3]; 4],
+                0.0,
+                &mut vec![[0.0; 5]; spec.layers],
+                &mut [0.0; 5],
+            );
+            min_length = min_length.min(out.length);
+            let m = spec.density * h * out.area / 4.0;
+            // Scaled rotary inertia: the A/8 term keeps the transverse-shear rotation modes
+            // slower than the membrane modes, so they never set the step.
+            let j = m * (h * h / 12.0 + out.area / 8.0);
+            for &i in q {
+                mass[i as usize] += m;
+                inertia[i as usize] += j;
+                count[i as usize] += 1;
+            }
+        }
+        let mut adj_start = vec![0usize; nn + 1];
+        for i in 0..nn {
+            adj_start[i + 1] = adj_start[i] + count[i];
+        }
+        let mut fill = adj_start.clone();
+        let mut adj = vec![(0u32, 0u8); adj_start[nn]];
+        for (e, q) in quads.iter().enumerate() {
+            for (c, &i) in q.iter().enumerate() {
+                adj[fill[i as usize]] = (e as u32, c as u8);
+                fill[i as usize] += 1;
+            }
+        }
+        let fixed = (0..nn)
+            .map(|k| {
+                let (i, j) = (k % (nx + 1), k / (nx + 1));
+                let (on_x, on_y) = (i == 0 || i == nx, j == 0 || j == ny);
+                match (spec.boundary, on_x || on_y) {
+                    (_, false) | (ShellBoundary::Free, _) => [false; 6],
+                    (ShellBoundary::Clamped, true) => [true; 6],
+                    (ShellBoundary::SimplySupported, true) => {
+                        [true, true, true, false, false, false]
+                    }
+                    // An edge x = const has normal x: its twisting rotation is θ_x.
+                    (ShellBoundary::SimplySupportedHard, true) => {
+                        [true, true, true, on_x, on_y, false]
+                    }
+                }
+            })
+            .collect();
+        let ne = quads.len();
+        ShellPart {
+            name: spec.name.to_string(),
+            boundary: spec.boundary,
+            cells: spec.grid.cells,
+            density: spec.density,
+            quads,
+            x: x0.clone(),
+            v: vec![[0.0; 3]; nn],
+            w: vec![[0.0; 3]; nn],
+            force: vec![[0.0; 6]; nn],
+            f_ext: vec![[0.0; 3]; nn],
+            x0,
+            mass,
+            inertia,
+            fixed,
+            adj_start,
+            adj,
+            stress: vec![[0.0; 5]; ne * spec.layers],
+            hg: vec![[0.0; 5]; ne],
+            resultants: vec![[0.0; 8]; ne],
+            pressure: spec.pressure,
+            damping: spec.damping,
+            time: 0.0,
+            dt: 0.0,
+            min_length,
+            e_internal: 0.0,
+            e_hourglass: 0.0,
+            w_external: 0.0,
+            e_damping: 0.0,
+            section,
+        }
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Index of the node nearest to `p` in the initial configuration.
+    pub fn nearest_node(&self, p: [f64; 3]) -> usize {
+        let mut best = (f64::INFINITY, 0);
+        for (i, x) in self.x0.iter().enumerate() {
+            let d = element::sub(*x, p);
+            let d2 = dot(d, d);
+            if d2 < best.0 {
+                best = (d2, i);
+            }
+        }
+        best.1
+    }
+
+    pub fn displacement(&self, node: usize) -> V3 {
+        element::sub(self.x[node], self.x0[node])
+    }
+
+    /// Kinetic, internal (elastic), hourglass, external work, damping loss [J].
+    pub fn energies(&self) -> [f64; 5] {
+        let ke: f64 = (0..self.x.len())
+            .map(|i| {
+                0.5 * self.mass[i] * dot(self.v[i], self.v[i])
+                    + 0.5 * self.inertia[i] * dot(self.w[i], self.w[i])
+            })
+            .sum();
+        [
+            ke,
+            self.e_internal,
+            self.e_hourglass,
+            self.w_external,
+            self.e_damping,
+        ]
+    }
+
+    /// The plate wave speed √(E/(ρ(1−ν²))).
+    pub fn wave_speed(&self) -> f64 {
+        self.section.elastic.plate_wave_speed(self.density)
+    }
+
+    fn pressure_now(&self) -> f64 {
+        match &self.pressure {
+            None => 0.0,
+            Some(p) => match p.history {
+                PressureHistory::Step => p.value,
+                PressureHistory::Ramp => {
+                    let t = p.ramp_time.unwrap_or(0.0);
+                    if t > 0.0 {
+                        p.value * (self.time / t).min(1.0)
+                    } else {
+                        p.value
+                    }
+                }
+            },
+        }
+    }
+
+    /// Element stresses, internal and external nodal forces at the current state.
+    fn evaluate(&mut self, dt: f64) {
+        let layers = self.section.points.len();
+        let sec = &self.section;
+        let (x, v, w) = (&self.x, &self.v, &self.w);
+        let outs: Vec<element::ElementOut> = self
+            .quads
+            .par_iter()
+            .zip(self.stress.par_chunks_mut(layers))
+            .zip(self.hg.par_iter_mut())
+            .map(|((q, s), hg)| {
+                let idx = q.map(|i| i as usize);
+                element::update(
+                    sec,
+                    &idx.map(|i| x[i]),
+                    &idx.map(|i| v[i]),
+                    &idx.map(|i| w[i]),
+                    dt,
+                    s,
+                    hg,
+                )
+            })
+            .collect();
+        let p = self.pressure_now();
+        let (adj_start, adj) = (&self.adj_start, &self.adj);
+        let (f_new, fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut f = [0.0; 6];
+                let mut fe = [0.0; 3];
+                for &(e, c) in &adj[adj_start[i]..adj_start[i + 1]] {
+                    let o = &outs[e as usize];
+                    let fi = o.force[c as usize];
+                    let pa = 0.25 * p * o.area;
+                    for a in 0..3 {
+                        fe[a] += pa * o.normal[a];
+                    }
+                    for a in 0..6 {
+                        f[a] -= fi[a];
+                    }
+                }
+                for a in 0..3 {
+                    f[a] += fe[a];
+                }
+                (f, fe)
+            })
+            .unzip();
+        // Work of the external force over the step: trapezoid in force, mid-step velocity.
+        let mut dw = 0.0;
+        for i in 0..self.x.len() {
+            let df = [
+                0.5 * (self.f_ext[i][0] + fext_new[i][0]),
+                0.5 * (self.f_ext[i][1] + fext_new[i][1]),
+                0.5 * (self.f_ext[i][2] + fext_new[i][2]),
+            ];
+            dw += dot(df, self.v[i]) * dt;
+        }
+        self.w_external += dw;
+        self.f_ext = fext_new;
+        self.force = f_new;
+        let mut lmin = f64::INFINITY;
+        for (o, r) in outs.iter().zip(&mut self.resultants) {
+            self.e_internal += o.d_internal;
+            self.e_hourglass += o.d_hourglass;
+            lmin = lmin.min(o.length);
+            *r = [
+                o.n[0], o.n[1], o.n[2], o.m[0], o.m[1], o.m[2], o.q[0], o.q[1],
+            ];
+        }
+        self.min_length = lmin;
+    }
+
+    /// Half kick: v ← v + dt/2 (F/m − c v), explicit in the damping term.
+    fn kick_explicit(&mut self, dt: f64) {
+        let c = self.damping;
+        let h = 0.5 * dt;
+        let mut loss = 0.0;
+        for i in 0..self.x.len() {
+            let fx = self.fixed[i];
+            for a in 0..3 {
+                if fx[a] {
+                    self.v[i][a] = 0.0;
+                } else {
+                    let damp = c * self.v[i][a];
+                    loss += h * damp * self.mass[i] * self.v[i][a];
+                    self.v[i][a] += h * (self.force[i][a] / self.mass[i] - damp);
+                }
+                if fx[3 + a] {
+                    self.w[i][a] = 0.0;
+                } else {
+                    let damp = c * self.w[i][a];
+                    loss += h * damp * self.inertia[i] * self.w[i][a];
+                    self.w[i][a] += h * (self.force[i][3 + a] / self.inertia[i] - damp);
+                }
+            }
+        }
+        self.e_damping += loss;
+    }
+
+    /// Half kick with the damping term implicit: v ← (v + dt/2 F/m) / (1 + c dt/2).
+    fn kick_implicit(&mut self, dt: f64) {
+        let c = self.damping;
+        let h = 0.5 * dt;
+        let mut loss = 0.0;
+        for i in 0..self.x.len() {
+            let fx = self.fixed[i];
+            for a in 0..3 {
+                if fx[a] {
+                    self.v[i][a] = 0.0;
+                } else {
+                    let vn = (self.v[i][a] + h * self.force[i][a] / self.mass[i]) / (1.0 + c * h);
+                    loss += h * c * self.mass[i] * vn * vn;
+                    self.v[i][a] = vn;
+                }
+                if fx[3 + a] {
+                    self.w[i][a] = 0.0;
+                } else {
+                    let wn =
+                        (self.w[i][a] + h * self.force[i][3 + a] / self.inertia[i]) / (1.0 + c * h);
+                    loss += h * c * self.inertia[i] * wn * wn;
+                    self.w[i][a] = wn;
+                }
+            }
+        }
+        self.e_damping += loss;
+    }
+
+    fn mesh_write(&self, path: &Path) -> std::io::Result<()> {
+        let disp: Vec<V3> = (0..self.x.len()).map(|i| self.displacement(i)).collect();
+        let pick = |k: [usize; 3]| -> Vec<V3> {
+            self.resultants
+                .iter()
+                .map(|r| k.map(|j| if j < 8 { r[j] } else { 0.0 }))
+                .collect()
+        };
+        let membrane = pick([0, 1, 2]);
+        let moment = pick([3, 4, 5]);
+        let shear = pick([6, 7, 8]);
+        let layers = self.section.points.len();
+        let top: Vec<V3> = self
+            .stress
+            .chunks(layers)
+            .map(|s| [s[layers - 1][0], s[layers - 1][1], s[layers - 1][2]])
+            .collect();
+        let thickness = vec![self.section.thickness; self.quads.len()];
+        let mesh = QuadMesh {
+            points: &self.x,
+            quads: &self.quads,
+            point_fields: vec![
+                Field::Vector {
+                    name: "displacement",
+                    data: &disp,
+                },
+                Field::Vector {
+                    name: "velocity",
+                    data: &self.v,
+                },
+            ],
+            cell_fields: vec![
+                Field::Vector {
+                    name: "membrane_force",
+                    data: &membrane,
+                },
+                Field::Vector {
+                    name: "bending_moment",
+                    data: &moment,
+                },
+                Field::Vector {
+                    name: "shear_force",
+                    data: &shear,
+                },
+                Field::Vector {
+                    name: "stress_top",
+                    data: &top,
+                },
+                Field::Scalar {
+                    name: "thickness",
+                    data: FieldData::F64(&thickness),
+                },
+            ],
+        };
+        write_unstructured(path, &mesh)
+    }
+
+    fn file_stem(&self) -> String {
+        self.name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    }
+}
+
+impl Part for ShellPart {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn describe(&self) -> Vec<Description> {
+        vec![Description {
+            name: self.name.clone(),
+            kind: "shell".into(),
+            count: self.quads.len(),
+            detail: format!(
+                "{}×{} Belytschko–Lin–Tsay quads, {} nodes, h = {} m, {} Gauss points, {:?} edges, step {:.3e} s",
+                self.cells[0],
+                self.cells[1],
+                self.x.len(),
+                self.section.thickness,
+                self.section.points.len(),
+                self.boundary,
+                self.stable_dt()
+            ),
+        }]
+    }
+
+    fn count(&self) -> usize {
+        self.quads.len()
+    }
+
+    fn memory_bytes(&self) -> usize {
+        let nn = self.x.len();
+        let ne = self.quads.len();
+        nn * (std::mem::size_of::<V3>() * 5 + 48 + 16 + 6 + 16)
+            + ne * (16 + 40 + 64)
+            + self.stress.len() * 40
+    }
+
+    fn init(&mut self, _timers: &mut Timers) -> Result<(), Failure> {
+        self.evaluate(0.0);
+        self.check()
+    }
+
+    /// 0.9 L/(c √(1+ν)), L = area / longest side: the dilatational checkerboard of the
+    /// one-point quad is √(1+ν) faster than the 1-D estimate L/c.
+    fn stable_dt(&self) -> f64 {
+        let nu = self.section.elastic.poisson();
+        STEP_SAFETY * self.min_length / (self.wave_speed() * (1.0 + nu).sqrt())
+    }
+
+    fn predict(&mut self, dt: f64) {
+        self.kick_explicit(dt);
+        for i in 0..self.x.len() {
+            for a in 0..3 {
+                self.x[i][a] += dt * self.v[i][a];
+            }
+        }
+        self.time += dt;
+        self.dt = dt;
+    }
+
+    fn forces(&mut self, timers: &mut Timers) -> Result<(), Failure> {
+        let t0 = std::time::Instant::now();
+        self.evaluate(self.dt);
+        Timers::lap(&mut timers.forces, t0);
+        Ok(())
+    }
+
+    fn correct(&mut self, dt: f64) {
+        self.kick_implicit(dt);
+    }
+
+    fn check(&self) -> Result<(), Failure> {
+        let bad: Vec<usize> = (0..self.x.len())
+            .filter(|&i| {
+                !(self.x[i].iter().all(|c| c.is_finite())
+                    && self.v[i].iter().all(|c| c.is_finite())
+                    && self.w[i].iter().all(|c| c.is_finite()))
+            })
+            .collect();
+        if bad.is_empty() {
+            return Ok(());
+        }
+        Err(Failure {
+            kind: FailureKind::NotFinite,
+            message: format!(
+                "{} shell node(s) have non-finite positions or velocities (first {})",
+                bad.len(),
+                bad[0]
+            ),
+            items: bad,
+        })
+    }
+
+    fn probe(&self, probe: &Probe) -> Option<Vec<(String, f64)>> {
+        match probe {
+            Probe::NodeDisplacement(p) if p.part == self.name => {
+                let pos = [p.position[0], p.position[1], p.position[2]];
+                let u = self.displacement(self.nearest_node(pos));
+                Some(
+                    (0..3)
+                        .map(|k| (format!("{}.{}", p.name, ["x", "y", "z"][k]), u[k]))
+                        .collect(),
+                )
+            }
+            Probe::ShellEnergy(p) if p.part == self.name => {
+                let e = self.energies();
+                Some(
+                    [
+                        "kinetic",
+                        "internal",
+                        "hourglass",
+                        "external_work",
+                        "damping",
+                    ]
+                    .iter()
+                    .zip(e)
+                    .map(|(n, v)| (format!("{}.{n}", p.name), v))
+                    .collect(),
+                )
+            }
+            _ => None,
+        }
+    }
+
+    fn globals(&self) -> Globals {
+        let e = self.energies();
+        Globals {
+            kinetic: e[0],
+            potential: e[1] + e[2],
+            mass: self.mass.iter().sum(),
+            max_pressure: f64::NEG_INFINITY,
+            max_speed: self
+                .v
+                .iter()
+                .map(|v| dot(*v, *v).sqrt())
+                .fold(0.0, f64::max),
+        }
+    }
+
+    fn write_frame(&self, dir: &Path, frame: usize) -> std::io::Result<Vec<String>> {
+        let file = format!("{}_{frame:06}.vtu", self.file_stem());
+        self.mesh_write(&dir.join(&file))?;
+        Ok(vec![file])
+    }
+
+    fn write_failure(&self, dir: &Path, _failure: &Failure) -> std::io::Result<Vec<String>> {
+        let file = format!("failure_{}.vtu", self.file_stem());
+        self.mesh_write(&dir.join(&file))?;
+        Ok(vec![file])
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+
+    fn save(&self) -> Vec<u8> {
+        let s = State {
+            x: self.x.clone(),
+            v: self.v.clone(),
+            w: self.w.clone(),
+            force: self.force.clone(),
+            f_ext: self.f_ext.clone(),
+            stress: self.stress.clone(),
+            hg: self.hg.clone(),
+            time: self.time,
+            energies: [
+                self.e_internal,
+                self.e_hourglass,
+                self.w_external,
+                self.e_damping,
+            ],
+        };
+        postcard::to_stdvec(&s).unwrap_or_default()
+    }
+
+    fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let s: State =
+            postcard::from_bytes(bytes).map_err(|e| format!("unreadable shell state: {e}"))?;
+        if s.x.len() != self.x.len() || s.stress.len() != self.stress.len() {
+            return Err(format!(
+                "the checkpoint holds {} shell nodes and {} section points, the scene builds {} and {}",
+                s.x.len(),
+                s.stress.len(),
+                self.x.len(),
+                self.stress.len()
+            ));
+        }
+        self.x = s.x;
+        self.v = s.v;
+        self.w = s.w;
+        self.force = s.force;
+        self.f_ext = s.f_ext;
+        self.stress = s.stress;
+        self.hg = s.hg;
+        self.time = s.time;
+        [
+            self.e_internal,
+            self.e_hourglass,
+            self.w_external,
+            self.e_damping,
+        ] = s.energies;
+        // Resultants for output: re-evaluate without advancing.
+        let saved = (
+            self.force.clone(),
+            self.f_ext.clone(),
+            self.e_internal,
+            self.e_hourglass,
+        );
+        self.evaluate(0.0);
+        (self.force, self.f_ext, self.e_internal, self.e_hourglass) = saved;
+        Ok(())
+    }
+}
