@@ -5,7 +5,6 @@
 //! a temporary `.png` beside the target and renamed over it (same crash safety as
 //! [`write_atomic`](super::atomic::write_atomic)).
 
-use std::cell::Cell;
 use std::path::Path;
 use std::sync::Once;
 
@@ -112,7 +111,7 @@ pub fn plot_png(path: &Path, spec: &PlotSpec, width: u32, height: u32) -> anyhow
                 spec,
                 &series,
                 layout,
-                (x0..x1).log_scale(),
+                (x0..x1).log_scale().with_key_points(log_ticks(x0, x1)),
                 y0..y1,
                 fmts,
             ),
@@ -122,7 +121,7 @@ pub fn plot_png(path: &Path, spec: &PlotSpec, width: u32, height: u32) -> anyhow
                 &series,
                 layout,
                 x0..x1,
-                (y0..y1).log_scale(),
+                (y0..y1).log_scale().with_key_points(log_ticks(y0, y1)),
                 fmts,
             ),
             (true, true) => draw(
@@ -130,8 +129,8 @@ pub fn plot_png(path: &Path, spec: &PlotSpec, width: u32, height: u32) -> anyhow
                 spec,
                 &series,
                 layout,
-                (x0..x1).log_scale(),
-                (y0..y1).log_scale(),
+                (x0..x1).log_scale().with_key_points(log_ticks(x0, x1)),
+                (y0..y1).log_scale().with_key_points(log_ticks(y0, y1)),
                 fmts,
             ),
         }?;
@@ -326,6 +325,28 @@ fn axis_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     }
 }
 
+/// Tick positions 1, 2, 5 × 10^k inside [lo, hi] (plotters' own log ticks are powers of ten
+/// only, which leaves a narrow axis with one label); every decade only on wide axes.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    let within = |v: &f64| *v >= lo * (1.0 - 1e-9) && *v <= hi * (1.0 + 1e-9);
+    let ticks = |mantissas: &[f64]| -> Vec<f64> {
+        (k0..=k1)
+            .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(within)
+            .collect()
+    };
+    if k1 - k0 > 3 {
+        return ticks(&[1.0]);
+    }
+    let coarse = ticks(&[1.0, 2.0, 5.0]);
+    if coarse.len() >= 3 {
+        coarse
+    } else {
+        ticks(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+    }
+}
+
 /// Label count hint for plotters. On log axes spanning at most two decades, asking for ten
 /// per decade makes plotters emit every 1..9 x 10^k, which [`tick_formatter`] thins to 1, 2, 5;
 /// wider log axes get one label per decade.
@@ -351,9 +372,6 @@ fn tick_formatter(lo: f64, hi: f64, log: bool) -> impl Fn(&f64) -> String {
     } else {
         0
     };
-    // plotters' log key points repeat each power of ten (as the last sub-tick of a decade and
-    // the first of the next); labelling both draws the text twice.
-    let previous = Cell::new(f64::NAN);
     move |&v: &f64| {
         if v == 0.0 || (!log && v.abs() < step * 1e-6) {
             return "0".into();
@@ -361,11 +379,6 @@ fn tick_formatter(lo: f64, hi: f64, log: bool) -> impl Fn(&f64) -> String {
         // The epsilon keeps 0.001 computed as 0.000999.. in the right decade.
         let exp = (v.abs().log10() + 1e-9).floor() as i32;
         if log {
-            let repeated = (v / previous.replace(v) - 1.0).abs() < 1e-9;
-            let mantissa = (v.abs() / 10f64.powi(exp)).round();
-            if repeated || ![1.0, 2.0, 5.0].contains(&mantissa) {
-                return String::new();
-            }
             if (-3..=4).contains(&exp) {
                 trim_decimal(format!("{:.*}", (2 - exp).max(0) as usize, v))
             } else {
