@@ -12,6 +12,7 @@ pub mod convergence;
 pub mod geom;
 pub mod material;
 pub mod output;
+pub mod scan;
 pub mod scene;
 pub mod shell;
 pub mod sim;

@@ -61,6 +61,19 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Run a parameter scan: every point of a grid over scene keys (resumable).
+    Scan {
+        scan: PathBuf,
+        /// Output folder (default: the scan's `out`, else out/<scan name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print one `rupture run` command per point (job arrays, GNU parallel) instead of running.
+        #[arg(long)]
+        emit_jobs: bool,
+        /// Only tabulate and plot what the points left behind.
+        #[arg(long)]
+        collect: bool,
+    },
     /// Measure throughput: SPH particle-steps/s and pair interactions/s on a 3-D dam break.
     Bench {
         /// Liquid particles (approximate).
@@ -156,6 +169,29 @@ fn dispatch(cmd: Command) -> Result<()> {
                 out.join("convergence.csv").display(),
                 out.join("convergence.png").display()
             );
+            Ok(())
+        }
+        Command::Scan {
+            scan,
+            out,
+            emit_jobs,
+            collect,
+        } => {
+            let scan = rupture::scan::Scan::load(&scan, out.as_deref())?;
+            if emit_jobs {
+                let exe =
+                    std::env::current_exe().map_or("rupture".into(), |p| p.display().to_string());
+                for line in scan.job_commands(&exe) {
+                    println!("{line}");
+                }
+                return Ok(());
+            }
+            if !collect {
+                let (ran, failed) = scan.run(true)?;
+                eprintln!("scan: ran {ran} point(s), {failed} failed");
+            }
+            print!("{}", scan.collect()?);
+            println!("written: {}", scan.out.join("results.csv").display());
             Ok(())
         }
         Command::Bench {

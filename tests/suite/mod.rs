@@ -12,6 +12,7 @@ mod neighbours;
 mod output_files;
 mod poiseuille;
 mod restart;
+mod scan;
 mod scene_errors;
 mod shell;
 mod two_liquids;

@@ -1,0 +1,506 @@
+//! Parameter scans: a grid over scene keys, run point by point (resumable), tabulated and
+//! plotted.
+//!
+//! A scan file names a scene, the axes (a scene key and its values each) and the results to
+//! take from every point's probes.csv and globals.csv. Each point runs in its own folder
+//! `point_NNNN/`; a `done` file marks it finished (never recomputed), a `failed` file keeps the
+//! error of a point that crashed (retried on the next run; the scan goes on meanwhile). For
+//! clusters, `--emit-jobs` prints one `rupture run` command per point and `--collect` tabulates
+//! whatever the jobs left behind.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use serde::Deserialize;
+
+use crate::output::{PlotSpec, Series, SeriesStyle, plot_png, read_csv, write_atomic};
+use crate::scene;
+
+/// `scan.toml`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScanFile {
+    /// The scene, relative to the scan file.
+    pub scene: String,
+    /// Output folder, relative to the working directory; default `out/<scan file name>`.
+    #[serde(default)]
+    pub out: Option<String>,
+    /// Points run at the same time (each with its share of the threads).
+    #[serde(default = "one")]
+    pub parallel: usize,
+    /// Overrides applied to every point.
+    #[serde(default)]
+    pub set: Vec<String>,
+    #[serde(rename = "axis")]
+    pub axes: Vec<Axis>,
+    /// Results per point; default: the final and peak value of every probe column.
+    #[serde(default, rename = "result")]
+    pub results: Vec<ResultSpec>,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// `[[axis]]`: one scene key and the values it takes.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    pub key: String,
+    pub values: Vec<toml::Value>,
+}
+
+/// `[[result]]`: a column of probes.csv or globals.csv reduced over time.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResultSpec {
+    pub column: String,
+    pub reduce: Reduce,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reduce {
+    Final,
+    Max,
+    Min,
+    Mean,
+    /// Time at which the column peaks.
+    TimeOfMax,
+}
+
+impl Reduce {
+    fn name(self) -> &'static str {
+        match self {
+            Reduce::Final => "final",
+            Reduce::Max => "max",
+            Reduce::Min => "min",
+            Reduce::Mean => "mean",
+            Reduce::TimeOfMax => "time_of_max",
+        }
+    }
+
+    fn apply(self, t: &[f64], y: &[f64]) -> f64 {
+        let finite = || y.iter().copied().filter(|v| v.is_finite());
+        match self {
+            Reduce::Final => y.last().copied().unwrap_or(f64::NAN),
+            Reduce::Max => finite().fold(f64::NAN, f64::max),
+            Reduce::Min => finite().fold(f64::NAN, f64::min),
+            Reduce::Mean => {
+                let n = finite().count();
+                if n == 0 {
+                    f64::NAN
+                } else {
+                    finite().sum::<f64>() / n as f64
+                }
+            }
+            Reduce::TimeOfMax => {
+                let k = (0..y.len())
+                    .filter(|&k| y[k].is_finite())
+                    .max_by(|&a, &b| y[a].total_cmp(&y[b]));
+                k.map_or(f64::NAN, |k| t[k])
+            }
+        }
+    }
+}
+
+/// A scan read from its file, with the grid expanded.
+#[derive(Debug, Clone)]
+pub struct Scan {
+    pub file: ScanFile,
+    pub scene_path: PathBuf,
+    pub out: PathBuf,
+    /// Per point, the `--set` overrides of its axis values (axis order).
+    pub points: Vec<Vec<String>>,
+}
+
+/// What became of one point.
+#[derive(Debug, Clone)]
+pub enum Status {
+    Done,
+    Failed(String),
+    Pending,
+}
+
+impl Scan {
+    pub fn load(path: &Path, out: Option<&Path>) -> Result<Scan> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("reading the scan {}", path.display()))?;
+        let file: ScanFile = toml::from_str(&text).map_err(|e| {
+            let (line, col) = e.span().map_or((1, 1), |s| scene::keypath::line_col(&text, s.start));
+            anyhow::anyhow!(
+                "{}:{line}:{col}: {}\n  fix: a scan has scene = \"...\", optional out, parallel, set = [...], \
+                 [[axis]] tables with key and values, and optional [[result]] tables with column and reduce",
+                path.display(),
+                e.message().trim()
+            )
+        })?;
+        if file.axes.is_empty() || file.axes.iter().any(|a| a.values.is_empty()) {
+            bail!(
+                "{}: a scan needs at least one [[axis]], each with at least one value",
+                path.display()
+            );
+        }
+        if file.parallel == 0 {
+            bail!(
+                "{}: parallel = 0; run at least one point at a time",
+                path.display()
+            );
+        }
+        let scene_path = path.parent().unwrap_or(Path::new(".")).join(&file.scene);
+        let out = match (out, &file.out) {
+            (Some(o), _) => o.to_path_buf(),
+            (None, Some(o)) => PathBuf::from(o),
+            (None, None) => PathBuf::from("out").join(
+                path.file_stem()
+                    .map_or("scan".into(), |s| s.to_string_lossy().into_owned()),
+            ),
+        };
+        // Cartesian product, first axis slowest.
+        let mut points: Vec<Vec<String>> = vec![Vec::new()];
+        for axis in &file.axes {
+            points = points
+                .into_iter()
+                .flat_map(|p| {
+                    axis.values.iter().map(move |v| {
+                        let mut q = p.clone();
+                        q.push(format!("{}={}", axis.key, value_text(v)));
+                        q
+                    })
+                })
+                .collect();
+        }
+        let scan = Scan {
+            file,
+            scene_path,
+            out,
+            points,
+        };
+        // Every point must be a valid scene before anything runs.
+        for (i, _) in scan.points.iter().enumerate() {
+            scene::load(&scan.scene_path, &scan.overrides(i))
+                .with_context(|| format!("scan point {i}"))?;
+        }
+        Ok(scan)
+    }
+
+    /// All overrides of point `i`: the scan's common ones, then its axis values.
+    pub fn overrides(&self, i: usize) -> Vec<String> {
+        let mut set = self.file.set.clone();
+        set.extend(self.points[i].iter().cloned());
+        set
+    }
+
+    pub fn point_dir(&self, i: usize) -> PathBuf {
+        self.out.join(format!("point_{i:04}"))
+    }
+
+    pub fn status(&self, i: usize) -> Status {
+        let dir = self.point_dir(i);
+        if dir.join("done").exists() {
+            Status::Done
+        } else if let Ok(msg) = std::fs::read_to_string(dir.join("failed")) {
+            Status::Failed(msg.trim().to_string())
+        } else {
+            Status::Pending
+        }
+    }
+
+    /// Runs every point that is not done yet; returns (ran, failed) counts.
+    pub fn run(&self, verbose: bool) -> Result<(usize, usize)> {
+        std::fs::create_dir_all(&self.out)?;
+        let todo: Vec<usize> = (0..self.points.len())
+            .filter(|&i| !matches!(self.status(i), Status::Done))
+            .collect();
+        if verbose {
+            eprintln!(
+                "scan: {} points, {} done, {} to run, {} at a time",
+                self.points.len(),
+                self.points.len() - todo.len(),
+                todo.len(),
+                self.file.parallel
+            );
+        }
+        let threads = (rayon::current_num_threads() / self.file.parallel).max(1);
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let failed = std::sync::atomic::AtomicUsize::new(0);
+        std::thread::scope(|s| {
+            for _ in 0..self.file.parallel.min(todo.len()) {
+                s.spawn(|| {
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                        let Some(&i) = todo.get(k) else { break };
+                        let outcome = self.run_point(i, threads);
+                        if let Err(e) = &outcome {
+                            failed.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                            let _ = write_atomic(
+                                &self.point_dir(i).join("failed"),
+                                format!("{e:#}").as_bytes(),
+                            );
+                        }
+                        if verbose {
+                            match outcome {
+                                Ok(secs) => eprintln!(
+                                    "  point {i} done in {secs:.1} s: {}",
+                                    self.points[i].join(" ")
+                                ),
+                                Err(e) => eprintln!(
+                                    "  point {i} FAILED ({}): {e:#}",
+                                    self.points[i].join(" ")
+                                ),
+                            }
+                        }
+                    }
+                });
+            }
+        });
+        Ok((todo.len(), failed.into_inner()))
+    }
+
+    fn run_point(&self, i: usize, threads: usize) -> Result<f64> {
+        let dir = self.point_dir(i);
+        std::fs::create_dir_all(&dir)?;
+        let _ = std::fs::remove_file(dir.join("failed"));
+        let sc = scene::load(&self.scene_path, &self.overrides(i))?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let started = Instant::now();
+        pool.install(|| -> Result<()> {
+            let mut sim = scene::build(&sc, dir.clone());
+            sim.run()?;
+            Ok(())
+        })?;
+        let secs = started.elapsed().as_secs_f64();
+        write_atomic(
+            &dir.join("done"),
+            format!("{}\nwall_seconds = {secs}\n", self.overrides(i).join("\n")).as_bytes(),
+        )?;
+        Ok(secs)
+    }
+
+    /// One shell command per point, for a job array or GNU parallel: each writes its point
+    /// folder exactly as `run` does.
+    pub fn job_commands(&self, exe: &str) -> Vec<String> {
+        (0..self.points.len())
+            .map(|i| {
+                let dir = self.point_dir(i);
+                let sets: String = self
+                    .overrides(i)
+                    .iter()
+                    .map(|s| format!(" --set {}", shell_quote(s)))
+                    .collect();
+                format!(
+                    "{exe} run {} -q --out {}{sets} && echo done > {}",
+                    shell_quote(&self.scene_path.display().to_string()),
+                    shell_quote(&dir.display().to_string()),
+                    shell_quote(&dir.join("done").display().to_string())
+                )
+            })
+            .collect()
+    }
+
+    /// Tabulates every point into results.csv and plots each result against the first axis
+    /// (one curve per value of the second axis); returns the table text.
+    pub fn collect(&self) -> Result<String> {
+        let mut header = vec!["point".to_string()];
+        header.extend(self.file.axes.iter().map(|a| a.key.clone()));
+        header.push("status".into());
+        header.push("wall_seconds".into());
+        let mut rows: Vec<(Vec<String>, Vec<f64>)> = Vec::new();
+        let mut result_names: Option<Vec<String>> = None;
+        for i in 0..self.points.len() {
+            let dir = self.point_dir(i);
+            let status = match self.status(i) {
+                Status::Done => "done".to_string(),
+                Status::Failed(_) => "failed".into(),
+                Status::Pending => "pending".into(),
+            };
+            let mut text: Vec<String> = vec![i.to_string()];
+            text.extend(
+                self.points[i]
+                    .iter()
+                    .map(|s| s.split_once('=').map_or(s.clone(), |(_, v)| v.to_string())),
+            );
+            text.push(status.clone());
+            let wall = std::fs::read_to_string(dir.join("done"))
+                .ok()
+                .and_then(|t| {
+                    t.lines().find_map(|l| {
+                        l.strip_prefix("wall_seconds = ")
+                            .and_then(|v| v.parse().ok())
+                    })
+                })
+                .unwrap_or(f64::NAN);
+            text.push(format!("{wall}"));
+            let values = if status == "done" {
+                self.point_results(&dir)?
+            } else {
+                Vec::new()
+            };
+            if status == "done" && result_names.is_none() {
+                result_names = Some(values.iter().map(|v| v.0.clone()).collect());
+            }
+            rows.push((text, values.into_iter().map(|v| v.1).collect()));
+        }
+        let names = result_names.unwrap_or_default();
+        header.extend(names.iter().cloned());
+        let mut csv = header.join(",") + "\n";
+        for (text, values) in &rows {
+            let mut line = text.join(",");
+            for k in 0..names.len() {
+                let v = values.get(k).copied().unwrap_or(f64::NAN);
+                let _ = write!(line, ",{v:.12e}");
+            }
+            csv += &line;
+            csv.push('\n');
+        }
+        write_atomic(&self.out.join("results.csv"), csv.as_bytes())?;
+        self.plot(&names, &rows)?;
+        Ok(csv)
+    }
+
+    /// The results of one finished point, as (name, value).
+    fn point_results(&self, dir: &Path) -> Result<Vec<(String, f64)>> {
+        let mut columns: Vec<(String, Vec<f64>)> = Vec::new();
+        let mut time = Vec::new();
+        for file in ["probes.csv", "globals.csv"] {
+            let path = dir.join(file);
+            if !path.exists() {
+                continue;
+            }
+            let (h, rows) = read_csv(&path)?;
+            for (k, name) in h.iter().enumerate() {
+                let col: Vec<f64> = rows.iter().map(|r| r[k]).collect();
+                if name == "time" {
+                    if time.is_empty() {
+                        time = col;
+                    }
+                } else {
+                    columns.push((name.clone(), col));
+                }
+            }
+        }
+        // probes.csv and globals.csv share their sampling times, so one time column serves.
+        let specs: Vec<ResultSpec> = if self.file.results.is_empty() {
+            let probes = dir.join("probes.csv");
+            let names = if probes.exists() {
+                read_csv(&probes)?.0
+            } else {
+                Vec::new()
+            };
+            names
+                .into_iter()
+                .filter(|n| n != "time")
+                .flat_map(|c| {
+                    [Reduce::Final, Reduce::Max].map(|r| ResultSpec {
+                        column: c.clone(),
+                        reduce: r,
+                    })
+                })
+                .collect()
+        } else {
+            self.file.results.clone()
+        };
+        specs
+            .iter()
+            .map(|s| {
+                let col = columns.iter().find(|c| c.0 == s.column).with_context(|| {
+                    format!(
+                        "no column `{}` in {}/probes.csv or globals.csv",
+                        s.column,
+                        dir.display()
+                    )
+                })?;
+                Ok((
+                    format!("{}.{}", s.column, s.reduce.name()),
+                    s.reduce.apply(&time, &col.1),
+                ))
+            })
+            .collect()
+    }
+
+    fn plot(&self, names: &[String], rows: &[(Vec<String>, Vec<f64>)]) -> Result<()> {
+        let axes = &self.file.axes;
+        let numeric = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+        if axes[0].values.iter().any(|v| numeric(v).is_none()) {
+            return Ok(()); // a non-numeric first axis has no x to plot against
+        }
+        let n0 = axes[0].values.len();
+        let n_rest = self.points.len() / n0;
+        for (k, name) in names.iter().enumerate() {
+            // Points with the same values on the other axes form one curve.
+            let series: Vec<Series> = (0..n_rest)
+                .map(|r| {
+                    let label = self.points[r]
+                        .iter()
+                        .skip(1)
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    let points = (0..n0)
+                        .filter_map(|a| {
+                            let i = a * n_rest + r;
+                            let y = rows[i].1.get(k).copied()?;
+                            Some((numeric(&axes[0].values[a])?, y))
+                        })
+                        .filter(|p| p.1.is_finite())
+                        .collect();
+                    Series {
+                        label: if label.is_empty() {
+                            name.clone()
+                        } else {
+                            label
+                        },
+                        points,
+                        style: SeriesStyle::LineMarkers,
+                    }
+                })
+                .collect();
+            let file: String = name
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '.' || c == '_' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            plot_png(
+                &self.out.join(format!("{file}.png")),
+                &PlotSpec {
+                    title: name.clone(),
+                    x_label: axes[0].key.clone(),
+                    y_label: name.clone(),
+                    log_x: false,
+                    log_y: false,
+                    series,
+                },
+                900,
+                600,
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// A TOML value as `--set` text (strings bare, as the override parser accepts them).
+fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+fn shell_quote(s: &str) -> String {
+    if s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "-_./=:+,".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
