@@ -8,10 +8,12 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod bench;
+pub mod contact;
 pub mod convergence;
 pub mod geom;
 pub mod material;
 pub mod output;
+pub mod peri;
 pub mod scan;
 pub mod scene;
 pub mod shell;

@@ -1,0 +1,334 @@
+//! Particle–facet contact: particles are slaves, triangle facets of a surface are masters.
+//!
+//! Gap g = (x_p − x_c)·n − (r_p + t/2), with x_c = Σ N_a x_a the closest point of the facet,
+//! N_a its barycentric weights and n the facet normal turned towards the particle (both faces
+//! are contact surfaces). Two enforcements (DESIGN.md §4.4):
+//! - [`lagrange`]: exact non-penetration by impulses on the velocities after the unconstrained
+//!   update: the normal relative velocity w = (v_p − Σ N_a v_a)·n of every active contact is
+//!   raised to −max(g, 0)/Δt, so the gap cannot become negative at the next drift. The impulse
+//!   P n on the particle is balanced by −P N_a n on the facet nodes (Σ N_a = 1): momentum is
+//!   conserved to round-off. Contacts sharing nodes are resolved by projected Gauss–Seidel.
+//! - [`penalty`]: a force k⟨−g⟩₊ n with k = s m*/Δt², m* the effective mass of the contact, so
+//!   the contact never limits the step (s ≈ 0.1).
+
+/// A read/write view of a point set: positions, velocities, inverse masses (0 = fixed).
+pub struct Points<'a> {
+    pub x: &'a [[f64; 3]],
+    pub v: &'a mut [[f64; 3]],
+    pub inv_mass: &'a [f64],
+}
+
+/// Triangle facets on the nodes of a [`Points`] set. Inactive facets (eroded elements,
+/// broken regions) are not contact surfaces.
+pub struct Facets<'a> {
+    pub tris: &'a [[u32; 3]],
+    pub active: &'a [bool],
+    /// Half the thickness of the surface (t/2), added to the particle radius.
+    pub half_thickness: f64,
+}
+
+/// An active particle–facet pair found by [`detect`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    pub particle: u32,
+    pub facet: u32,
+    /// Barycentric weights of the closest point.
+    pub weights: [f64; 3],
+    /// Unit normal from the facet towards the particle.
+    pub normal: [f64; 3],
+    pub gap: f64,
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Barycentric weights of the point of triangle (a, b, c) closest to p (Ericson, Real-Time
+/// Collision Detection, §5.1.5).
+pub fn closest_point_weights(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
+    let (ab, ac, ap) = (sub(b, a), sub(c, a), sub(p, a));
+    let (d1, d2) = (dot(ab, ap), dot(ac, ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return [1.0, 0.0, 0.0];
+    }
+    let bp = sub(p, b);
+    let (d3, d4) = (dot(ab, bp), dot(ac, bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return [0.0, 1.0, 0.0];
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return [1.0 - v, v, 0.0];
+    }
+    let cp = sub(p, c);
+    let (d5, d6) = (dot(ab, cp), dot(ac, cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return [0.0, 0.0, 1.0];
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return [1.0 - w, 0.0, w];
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return [0.0, 1.0 - w, w];
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    [1.0 - v - w, v, w]
+}
+
+/// Facets binned in a uniform grid by their bounding boxes grown by the contact distance:
+/// cells at least as wide as the largest grown box, so a box overlaps at most 2 cells per axis
+/// and a particle only tests the facets of its own cell.
+struct FacetGrid {
+    lo: [f64; 3],
+    cell: f64,
+    n: [usize; 3],
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl FacetGrid {
+    fn new(boxes: &[([f64; 3], [f64; 3])], active: &[bool]) -> Self {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        let mut cell: f64 = 0.0;
+        for (f, (a, b)) in boxes.iter().enumerate() {
+            if !active[f] {
+                continue;
+            }
+            for k in 0..3 {
+                lo[k] = lo[k].min(a[k]);
+                hi[k] = hi[k].max(b[k]);
+                cell = cell.max(b[k] - a[k]);
+            }
+        }
+        if cell <= 0.0 || !cell.is_finite() {
+            return FacetGrid {
+                lo: [0.0; 3],
+                cell: 1.0,
+                n: [1; 3],
+                start: vec![0, 0],
+                items: Vec::new(),
+            };
+        }
+        let n: [usize; 3] =
+            std::array::from_fn(|k| (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(1 << 20));
+        let ncell = n[0] * n[1] * n[2];
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); ncell];
+        let idx = |c: [usize; 3]| (c[2] * n[1] + c[1]) * n[0] + c[0];
+        let coord =
+            |x: f64, k: usize| (((x - lo[k]) / cell).floor().max(0.0) as usize).min(n[k] - 1);
+        for (f, (a, b)) in boxes.iter().enumerate() {
+            if !active[f] {
+                continue;
+            }
+            let (c0, c1): ([usize; 3], [usize; 3]) = (
+                std::array::from_fn(|k| coord(a[k], k)),
+                std::array::from_fn(|k| coord(b[k], k)),
+            );
+            for z in c0[2]..=c1[2] {
+                for y in c0[1]..=c1[1] {
+                    for x in c0[0]..=c1[0] {
+                        lists[idx([x, y, z])].push(f as u32);
+                    }
+                }
+            }
+        }
+        let mut start = Vec::with_capacity(ncell + 1);
+        let mut items = Vec::new();
+        start.push(0);
+        for l in lists {
+            items.extend(l);
+            start.push(items.len() as u32);
+        }
+        FacetGrid {
+            lo,
+            cell,
+            n,
+            start,
+            items,
+        }
+    }
+
+    fn candidates(&self, x: &[f64; 3]) -> &[u32] {
+        let mut c = [0usize; 3];
+        for k in 0..3 {
+            let f = ((x[k] - self.lo[k]) / self.cell).floor();
+            if f < 0.0 || f >= self.n[k] as f64 {
+                return &[];
+            }
+            c[k] = f as usize;
+        }
+        let i = (c[2] * self.n[1] + c[1]) * self.n[0] + c[0];
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+}
+
+/// For each particle, the nearest active facet with a gap below `reach` (a search margin,
+/// e.g. the distance a pair can close in one step).
+pub fn detect(
+    particles: &[[f64; 3]],
+    radius: f64,
+    nodes: &[[f64; 3]],
+    facets: &Facets,
+    reach: f64,
+) -> Vec<Contact> {
+    let limit = radius + facets.half_thickness + reach;
+    let boxes: Vec<([f64; 3], [f64; 3])> = facets
+        .tris
+        .iter()
+        .map(|t| {
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            for &n in t {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(nodes[n as usize][k] - limit);
+                    hi[k] = hi[k].max(nodes[n as usize][k] + limit);
+                }
+            }
+            (lo, hi)
+        })
+        .collect();
+    let grid = FacetGrid::new(&boxes, facets.active);
+    let mut out = Vec::new();
+    for (p, xp) in particles.iter().enumerate() {
+        let mut best: Option<Contact> = None;
+        for &f in grid.candidates(xp) {
+            let f = f as usize;
+            let (lo, hi) = boxes[f];
+            if (0..3).any(|k| xp[k] < lo[k] || xp[k] > hi[k]) {
+                continue;
+            }
+            let [a, b, c] = facets.tris[f].map(|n| nodes[n as usize]);
+            let mut n = cross(sub(b, a), sub(c, a));
+            let len = dot(n, n).sqrt();
+            if len == 0.0 {
+                continue; // a degenerate facet has no normal
+            }
+            n = n.map(|x| x / len);
+            let w = closest_point_weights(*xp, a, b, c);
+            let xc: [f64; 3] = std::array::from_fn(|k| w[0] * a[k] + w[1] * b[k] + w[2] * c[k]);
+            let rel = sub(*xp, xc);
+            let d = dot(rel, n);
+            if d < 0.0 {
+                n = n.map(|x| -x);
+            }
+            let gap = d.abs() - (radius + facets.half_thickness);
+            if dot(rel, rel).sqrt() > limit || gap > reach {
+                continue;
+            }
+            if best.is_none_or(|b| gap < b.gap) {
+                best = Some(Contact {
+                    particle: p as u32,
+                    facet: f as u32,
+                    weights: w,
+                    normal: n,
+                    gap,
+                });
+            }
+        }
+        out.extend(best);
+    }
+    out
+}
+
+/// Lagrange-multiplier contact: velocity impulses so that no active gap closes below zero
+/// at the next drift of length `dt`. Returns the largest remaining violation of the velocity
+/// condition after `iterations` Gauss–Seidel sweeps (0 when every contact is satisfied).
+pub fn lagrange(
+    contacts: &[Contact],
+    particles: &mut Points,
+    nodes: &mut Points,
+    facets: &Facets,
+    dt: f64,
+    iterations: usize,
+) -> f64 {
+    let mut residual = 0.0;
+    for _ in 0..iterations {
+        residual = 0.0;
+        for c in contacts {
+            let p = c.particle as usize;
+            let tri = facets.tris[c.facet as usize];
+            let mut w = dot(particles.v[p], c.normal);
+            let mut denom = particles.inv_mass[p];
+            for (k, &a) in tri.iter().enumerate() {
+                w -= c.weights[k] * dot(nodes.v[a as usize], c.normal);
+                denom += c.weights[k] * c.weights[k] * nodes.inv_mass[a as usize];
+            }
+            let target = -c.gap.max(0.0) / dt;
+            let violation = target - w;
+            if violation <= 0.0 || denom == 0.0 {
+                continue;
+            }
+            residual = f64::max(residual, violation);
+            let impulse = violation / denom;
+            for q in 0..3 {
+                particles.v[p][q] += impulse * particles.inv_mass[p] * c.normal[q];
+            }
+            for (k, &a) in tri.iter().enumerate() {
+                let s = impulse * c.weights[k] * nodes.inv_mass[a as usize];
+                for q in 0..3 {
+                    nodes.v[a as usize][q] -= s * c.normal[q];
+                }
+            }
+        }
+        if residual == 0.0 {
+            break;
+        }
+    }
+    residual
+}
+
+/// Penalty contact forces, added to `particle_force` and `node_force`: f = k⟨−g⟩₊ n on the
+/// particle, −N_a f on the facet nodes, k = `stiffness` · m* with m* = 1/(1/m_p + Σ N_a²/m_a)
+/// and `stiffness` = s/Δt² (s ≈ 0.1 keeps the contact from limiting the step).
+pub fn penalty(
+    contacts: &[Contact],
+    particle_inv_mass: &[f64],
+    node_inv_mass: &[f64],
+    facets: &Facets,
+    stiffness: f64,
+    particle_force: &mut [[f64; 3]],
+    node_force: &mut [[f64; 3]],
+) {
+    for c in contacts {
+        if c.gap >= 0.0 {
+            continue;
+        }
+        let p = c.particle as usize;
+        let tri = facets.tris[c.facet as usize];
+        let mut inv = particle_inv_mass[p];
+        for (k, &a) in tri.iter().enumerate() {
+            inv += c.weights[k] * c.weights[k] * node_inv_mass[a as usize];
+        }
+        if inv == 0.0 {
+            continue;
+        }
+        let f = stiffness / inv * (-c.gap);
+        for q in 0..3 {
+            particle_force[p][q] += f * c.normal[q];
+        }
+        for (k, &a) in tri.iter().enumerate() {
+            for q in 0..3 {
+                node_force[a as usize][q] -= f * c.weights[k] * c.normal[q];
+            }
+        }
+    }
+}

@@ -1,0 +1,216 @@
+//! Particle–facet contact (DESIGN.md §4.4): geometry, exact momentum conservation and
+//! non-penetration of the Lagrange-multiplier variant, eroded facets, penalty reactions.
+
+use rupture::contact::{Facets, Points, closest_point_weights, detect, lagrange, penalty};
+
+fn dist(p: [f64; 3], q: [f64; 3]) -> f64 {
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+}
+
+/// The closest point agrees with a brute-force search over the triangle (barycentric grid of
+/// step 1/400: its distance error is below ~(1/400)² of the triangle size, so 1e-4 relative).
+#[test]
+fn closest_point_matches_brute_force() {
+    let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.1, 0.0], [0.3, 0.9, 0.2]);
+    let mut seed = 7u64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % 10_000) as f64 / 10_000.0 * 3.0 - 1.0
+    };
+    for _ in 0..200 {
+        let p = [rnd(), rnd(), rnd()];
+        let w = closest_point_weights(p, a, b, c);
+        assert!(w.iter().all(|x| *x >= -1e-12) && (w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        let at = |w: [f64; 3]| {
+            std::array::from_fn::<f64, 3, _>(|k| w[0] * a[k] + w[1] * b[k] + w[2] * c[k])
+        };
+        let d = dist(p, at(w));
+        let mut best = f64::INFINITY;
+        let n = 400;
+        for i in 0..=n {
+            for j in 0..=(n - i) {
+                let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+                best = best.min(dist(p, at([1.0 - u - v, u, v])));
+            }
+        }
+        assert!(
+            d <= best + 1e-12 && d >= best - 1e-4,
+            "p {p:?}: {d} vs brute force {best}"
+        );
+    }
+}
+
+/// A free square plate of two triangles (four unit-mass nodes) hit from both faces by a
+/// stream of particles: every step conserves the total momentum to round-off (relative 1e-12)
+/// and no particle gets through or below its contact distance.
+#[test]
+fn lagrange_conserves_momentum_and_prevents_penetration() {
+    let mut nodes_x = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
+    let mut nodes_v = vec![[0.0; 3]; 4];
+    let node_inv = vec![1.0; 4];
+    let tris = [[0, 1, 2], [0, 2, 3]];
+    let active = [true, true];
+    let facets = Facets {
+        tris: &tris,
+        active: &active,
+        half_thickness: 0.005,
+    };
+    let radius = 0.01;
+    let mut px: Vec<[f64; 3]> = Vec::new();
+    let mut pv: Vec<[f64; 3]> = Vec::new();
+    for i in 0..5 {
+        for j in 0..5 {
+            let (x, y) = (0.1 + 0.2 * i as f64, 0.1 + 0.2 * j as f64);
+            px.push([x, y, 0.05 + 0.01 * j as f64]);
+            pv.push([0.3, -0.2, -10.0]);
+            px.push([x, y, -0.05 - 0.01 * i as f64]);
+            pv.push([0.0, 0.1, 4.0]);
+        }
+    }
+    let p_inv = vec![10.0; px.len()];
+    let side: Vec<f64> = px.iter().map(|x| x[2].signum()).collect();
+    let momentum = |pv: &[[f64; 3]], nv: &[[f64; 3]]| -> [f64; 3] {
+        std::array::from_fn(|k| {
+            pv.iter().zip(&p_inv).map(|(v, im)| v[k] / im).sum::<f64>()
+                + nv.iter().map(|v| v[k]).sum::<f64>()
+        })
+    };
+    let scale: f64 = pv
+        .iter()
+        .zip(&p_inv)
+        .map(|(v, im)| (v[0].abs() + v[1].abs() + v[2].abs()) / im)
+        .sum();
+    let m0 = momentum(&pv, &nodes_v);
+    let dt = 1e-4;
+    for _ in 0..400 {
+        let contacts = detect(&px, radius, &nodes_x, &facets, 2.0 * 10.0 * dt);
+        let mut parts = Points {
+            x: &px,
+            v: &mut pv,
+            inv_mass: &p_inv,
+        };
+        let mut nodes = Points {
+            x: &nodes_x,
+            v: &mut nodes_v,
+            inv_mass: &node_inv,
+        };
+        let residual = lagrange(&contacts, &mut parts, &mut nodes, &facets, dt, 50);
+        assert!(residual < 1e-9, "Gauss–Seidel residual {residual}");
+        let m = momentum(&pv, &nodes_v);
+        for k in 0..3 {
+            assert!(
+                (m[k] - m0[k]).abs() <= 1e-12 * scale,
+                "momentum {k}: {} vs {}",
+                m[k],
+                m0[k]
+            );
+        }
+        for (x, v) in px.iter_mut().zip(&pv) {
+            for k in 0..3 {
+                x[k] += dt * v[k];
+            }
+        }
+        for (x, v) in nodes_x.iter_mut().zip(&nodes_v) {
+            for k in 0..3 {
+                x[k] += dt * v[k];
+            }
+        }
+        // Every particle over the plate stays on its side of the plate's mean plane.
+        let zc = nodes_x.iter().map(|x| x[2]).sum::<f64>() / 4.0;
+        for (i, x) in px.iter().enumerate() {
+            let inside = x[0] > 0.0 && x[0] < 1.0 && x[1] > 0.0 && x[1] < 1.0;
+            if inside {
+                assert!(
+                    (x[2] - zc) * side[i] > 0.0,
+                    "particle {i} crossed the plate"
+                );
+            }
+        }
+    }
+    // The contacts did work: the plate took up the streams' net downward momentum.
+    assert!(nodes_v.iter().map(|v| v[2]).sum::<f64>() < 0.0);
+}
+
+/// An eroded (inactive) facet is not a contact surface: particles pass through its area.
+#[test]
+fn inactive_facets_let_particles_through() {
+    let nodes = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
+    let tris = [[0, 1, 2], [0, 2, 3]];
+    let px = [[0.8, 0.2, 0.001], [0.2, 0.8, 0.001]];
+    let both = detect(
+        &px,
+        0.01,
+        &nodes,
+        &Facets {
+            tris: &tris,
+            active: &[true, true],
+            half_thickness: 0.0,
+        },
+        0.0,
+    );
+    assert_eq!(both.len(), 2);
+    let one = detect(
+        &px,
+        0.01,
+        &nodes,
+        &Facets {
+            tris: &tris,
+            active: &[false, true],
+            half_thickness: 0.0,
+        },
+        0.0,
+    );
+    assert_eq!(one.len(), 1);
+    assert_eq!(
+        one[0].facet, 1,
+        "the particle over the eroded facet finds nothing"
+    );
+}
+
+/// Penalty reactions balance (Newton's third law) and scale with the penetration.
+#[test]
+fn penalty_forces_balance() {
+    let nodes = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let tris = [[0, 1, 2]];
+    let facets = Facets {
+        tris: &tris,
+        active: &[true],
+        half_thickness: 0.0,
+    };
+    let px = [[0.2, 0.3, 0.004]];
+    let contacts = detect(&px, 0.01, &nodes, &facets, 0.0);
+    assert_eq!(contacts.len(), 1);
+    assert!((contacts[0].gap + 0.006).abs() < 1e-15);
+    let (mut fp, mut fnode) = (vec![[0.0; 3]], vec![[0.0; 3]; 3]);
+    penalty(
+        &contacts,
+        &[2.0],
+        &[1.0; 3],
+        &facets,
+        0.1 / 1e-6,
+        &mut fp,
+        &mut fnode,
+    );
+    let sum: f64 = fp[0][2] + fnode.iter().map(|f| f[2]).sum::<f64>();
+    assert!(sum.abs() < 1e-12 * fp[0][2].abs());
+    // k = 0.1 m*/dt², m* = 1/(1/m_p + Σ N_a²/m_a), N = (0.5, 0.2, 0.3).
+    let inv = 2.0 + 0.25 + 0.04 + 0.09;
+    let expected = 0.1 / (inv * 1e-6) * 0.006;
+    assert!(
+        (fp[0][2] / expected - 1.0).abs() < 1e-12,
+        "{} vs {expected}",
+        fp[0][2]
+    );
+}
