@@ -510,6 +510,70 @@ impl Body {
         self.time += dt;
     }
 
+    /// One velocity-Verlet step with mass-proportional damping (acceleration −α v) and a body
+    /// force that depends on the positions: `load(x, b)` rewrites the body force density from the
+    /// drifted positions before the force pass (a follower pressure). The damping is explicit in
+    /// the first half kick and implicit in the second, v ← (v + ½Δt a)/(1 + ½αΔt), so it stays
+    /// stable for any α ≥ 0 and reduces to [`Body::step`] at α = 0.
+    pub fn step_with(
+        &mut self,
+        dt: f64,
+        alpha: f64,
+        mut load: impl FnMut(&[[f64; 3]], &mut [[f64; 3]]),
+    ) {
+        if !self.forces_current {
+            load(&self.x, &mut self.body_force);
+            self.compute_forces();
+        }
+        let h = 0.5 * dt;
+        let keep = 1.0 - alpha * h;
+        let work: f64 = (self.x.par_iter_mut(), self.v.par_iter_mut())
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(MIN_LEN)
+            .map(|(i, (xi, vi))| {
+                let mask = self.prescribed[i];
+                let mut p = 0.0;
+                for k in 0..3 {
+                    if mask & (1 << k) != 0 {
+                        vi[k] = self.prescribed_v[i][k];
+                    } else {
+                        vi[k] = keep * vi[k] + h * self.a[i][k];
+                    }
+                    xi[k] += dt * vi[k];
+                    p += self.body_force[i][k] * vi[k];
+                }
+                p * self.volume[i] * dt
+            })
+            .sum();
+        self.external_work += work;
+        load(&self.x, &mut self.body_force);
+        self.compute_forces();
+        let shrink = 1.0 / (1.0 + alpha * h);
+        (self.v.par_iter_mut(), self.a.par_iter())
+            .into_par_iter()
+            .zip(self.prescribed.par_iter())
+            .with_min_len(MIN_LEN)
+            .for_each(|((vi, ai), &mask)| {
+                for k in 0..3 {
+                    if mask & (1 << k) == 0 {
+                        vi[k] = (vi[k] + h * ai[k]) * shrink;
+                    }
+                }
+            });
+        self.time += dt;
+    }
+
+    /// Index of the bond i → j, if j is in i's family.
+    pub fn bond(&self, i: usize, j: usize) -> Option<usize> {
+        let f = &self.families;
+        let r = f.range(i);
+        f.neighbour[r.clone()]
+            .iter()
+            .position(|&n| n as usize == j)
+            .map(|p| r.start + p)
+    }
+
     /// Damage φ_i = 1 − (unbroken bond volume)/(initial bond volume); 1 for a particle with no
     /// bonds at all (it carries no load).
     pub fn damage(&self) -> Vec<f64> {

@@ -9,8 +9,14 @@
 
 pub mod body;
 pub mod cases;
+pub mod hencky;
 pub mod material;
+pub mod membrane;
+pub mod surface;
 
 pub use body::{Body, Families, Quadrature, box_points, plate_points};
 pub use cases::{Branching, BranchingSpec, PeriReport, bench_plate, bench_run, bench_step};
+pub use hencky::{ConvergenceRow, HenckyRun, HenckySpec, hencky_convergence, observed_orders};
 pub use material::Pmb;
+pub use membrane::Membrane;
+pub use surface::{Dim, Surface};

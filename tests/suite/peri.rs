@@ -429,3 +429,317 @@ fn check_branching(spec: &BranchingSpec) {
 fn crack_branching_glass() {
     check_branching(&BranchingSpec::full());
 }
+
+// ---------------------------------------------------------------- surface detection
+
+use rupture::peri::surface::{self, Dim};
+use rupture::peri::{HenckySpec, Membrane, box_points, hencky_convergence, observed_orders};
+
+fn angle_deg(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let l = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+        * (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+    (d / l).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// A lattice ball of radius `r_cells`·dx about a lattice-cell corner (dx = 1 mm, δ = 3 dx).
+fn ball(r_cells: usize) -> (Body, f64) {
+    let dx = 1e-3;
+    let r = r_cells as f64 * dx;
+    let n = 2 * r_cells + 2;
+    let o = -(n as f64) * dx / 2.0;
+    let x0: Vec<[f64; 3]> = box_points([n; 3], dx, [o; 3])
+        .into_iter()
+        .filter(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= r)
+        .collect();
+    let vol = vec![dx * dx * dx; x0.len()];
+    let mat = Pmb::solid_3d_from_youngs(E, G0, 3.0 * dx, RHO);
+    (Body::new(x0, vol, dx, 3.0 * dx, mat, Quadrature::Full), r)
+}
+
+/// Surface detection and normals on a lattice ball, R = 20 dx ≈ 6.7 δ (δ = 3 dx); depth is
+/// measured from the outermost particle. The bounds are the brief's (VALIDATION.md): every
+/// particle within dx of the surface found, none deeper than 2δ, normals within 5° of radial.
+#[test]
+fn sphere_surface_and_normals() {
+    let (body, r) = ball(20);
+    let dx = body.spacing;
+    let delta = body.horizon;
+    let s = surface::detect(&body, Dim::Three);
+    let radius = |p: &[f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+    let rmax = body.x0.iter().map(radius).fold(0.0, f64::max);
+    let (mut missed, mut deep, mut count) = (0, 0, 0);
+    let (mut worst, mut worst_raw, mut deepest) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..body.len() {
+        let depth = rmax - radius(&body.x0[i]);
+        if s.on_surface[i] {
+            count += 1;
+            deepest = deepest.max(depth);
+            worst = worst.max(angle_deg(s.normal[i], body.x0[i]));
+            if depth < dx {
+                worst_raw = worst_raw.max(angle_deg(s.raw_normal[i], body.x0[i]));
+            }
+            if depth > 2.0 * delta {
+                deep += 1;
+            }
+        } else if depth < dx {
+            missed += 1;
+        }
+    }
+    println!(
+        "sphere R = {:.0} dx: {} particles, {count} on the surface, deepest {:.2} dx, worst \
+         normal {worst:.2}° (raw seed formula, outer layer: {worst_raw:.2}°), missed {missed}",
+        r / dx,
+        body.len(),
+        deepest / dx
+    );
+    assert_eq!(missed, 0, "particles within dx of the surface not detected");
+    assert_eq!(deep, 0, "particles deeper than 2δ detected");
+    assert!(worst < 5.0, "normal {worst}° off radial");
+}
+
+/// A cube of 16³ particles: the particles of each face are found, nothing deeper than 2δ, and
+/// away from edges (≥ δ from the other faces, where the family is cut by one face only) the
+/// normal is the face normal; by the family's mirror symmetry about the face-normal line it is
+/// exact up to rounding, so 5° (the brief's bound) is loose, 1e-6° would also hold.
+#[test]
+fn cube_surface_and_normals() {
+    let n = 16;
+    let body = block([n; 3], 3.0, Quadrature::Full);
+    let dx = body.spacing;
+    let delta = body.horizon;
+    let s = surface::detect(&body, Dim::Three);
+    let side = n as f64 * dx;
+    let (mut worst, mut worst_raw, mut deep, mut count) = (0.0f64, 0.0f64, 0, 0);
+    for i in 0..body.len() {
+        let p = body.x0[i];
+        // Distance to each face, and the outward normal of each.
+        let faces = [
+            (p[0], [-1.0, 0.0, 0.0]),
+            (side - p[0], [1.0, 0.0, 0.0]),
+            (p[1], [0.0, -1.0, 0.0]),
+            (side - p[1], [0.0, 1.0, 0.0]),
+            (p[2], [0.0, 0.0, -1.0]),
+            (side - p[2], [0.0, 0.0, 1.0]),
+        ];
+        let depth = faces.iter().map(|f| f.0).fold(f64::INFINITY, f64::min);
+        if depth < dx {
+            assert!(s.on_surface[i], "face particle {p:?} not detected");
+        }
+        if s.on_surface[i] {
+            count += 1;
+            if depth > 2.0 * delta {
+                deep += 1;
+            }
+            let near: Vec<_> = faces.iter().filter(|f| f.0 < delta).collect();
+            if near.len() == 1 && depth < dx {
+                worst_raw = worst_raw.max(angle_deg(s.raw_normal[i], near[0].1));
+            }
+            // The averaged normal mixes in neighbours up to δ away, so it needs 2δ.
+            let near: Vec<_> = faces.iter().filter(|f| f.0 < 2.0 * delta).collect();
+            if near.len() == 1 && depth < dx {
+                worst = worst.max(angle_deg(s.normal[i], near[0].1));
+            }
+        }
+    }
+    let outer = n * n * n - (n - 2) * (n - 2) * (n - 2);
+    println!(
+        "cube {n}³: {count} on the surface ({outer} in the outer layer), face normals {worst:.2e}°"
+    );
+    assert_eq!(deep, 0);
+    assert!(worst < 5.0, "face normal {worst}°");
+}
+
+/// 2-D: a lattice disc (R = 20 dx, δ = 3 dx), 8 sectors, one empty sector flags a particle:
+/// the rim is found, the interior beyond δ is not, normals within 5° of radial.
+#[test]
+fn disc_surface_and_normals_2d() {
+    let dx = 1e-3;
+    let rc = 20usize;
+    let n = 2 * rc + 2;
+    let o = -(n as f64) * dx / 2.0;
+    let r = |p: &[f64; 3]| p[0].hypot(p[1]);
+    let x0: Vec<[f64; 3]> = rupture::peri::plate_points(n, n, dx, [o, o])
+        .into_iter()
+        .filter(|p| r(p) <= rc as f64 * dx)
+        .collect();
+    let vol = vec![dx * dx * T; x0.len()];
+    let mat = Pmb::plane_stress(E, G0, T, 3.0 * dx, RHO);
+    let body = Body::new(x0, vol, dx, 3.0 * dx, mat, Quadrature::Full);
+    let s = surface::detect(&body, Dim::Two);
+    let rmax = body.x0.iter().map(r).fold(0.0, f64::max);
+    let (mut worst, mut count, mut deepest) = (0.0f64, 0, 0.0f64);
+    let mut seed_missed = 0;
+    for i in 0..body.len() {
+        let depth = rmax - r(&body.x0[i]);
+        if depth < dx {
+            assert!(
+                s.on_surface[i],
+                "rim particle {:?} not detected",
+                body.x0[i]
+            );
+            let run = surface::empty_run_2d(surface::filled_bins(&body, i, Dim::Two));
+            seed_missed += (run < 2) as usize;
+        }
+        if s.on_surface[i] {
+            count += 1;
+            deepest = deepest.max(depth);
+            worst = worst.max(angle_deg(s.normal[i], body.x0[i]));
+        }
+    }
+    println!(
+        "disc R = {rc} dx: {count} on the rim, deepest {:.2} dx, worst normal {worst:.2}°; \
+         the seed's 2 empty sectors miss {seed_missed} rim particles",
+        deepest / dx
+    );
+    assert!(deepest <= 2.0 * body.horizon);
+    assert!(worst < 5.0, "normal {worst}°");
+}
+
+// ---------------------------------------------------------------- PD membrane
+
+fn flat_membrane(n: usize) -> Membrane {
+    let dx = 1e-3;
+    let mat = Pmb::plane_stress(E, G0, T, 3.0 * dx, RHO);
+    Membrane::new(
+        n,
+        n,
+        dx,
+        T,
+        [0.0, 0.0],
+        3.0 * dx,
+        mat,
+        Quadrature::Full,
+        |_| true,
+    )
+}
+
+/// `step_with` at α = 0 with a load that leaves the body force alone is `step`, bit for bit
+/// (the damping factors are exactly 1); with α > 0 the kinetic energy of the same release is
+/// lower at every sample.
+#[test]
+fn damped_step_reduces_to_verlet() {
+    let make = || {
+        let mut b = plate(12, 12, 3.0, Quadrature::Full);
+        for i in 0..b.len() {
+            b.x[i][2] = 1e-6 * (b.x0[i][0] / b.spacing).sin();
+        }
+        b
+    };
+    let (mut a, mut b, mut c) = (make(), make(), make());
+    let dt = 0.5 * a.stable_dt();
+    for _ in 0..200 {
+        a.step(dt);
+        b.step_with(dt, 0.0, |_, _| {});
+        c.step_with(dt, 1.0 / (50.0 * dt), |_, _| {});
+        assert!(c.kinetic_energy() <= a.kinetic_energy());
+    }
+    assert_eq!(a.x, b.x);
+    assert_eq!(a.v, b.v);
+    assert!(c.kinetic_energy() < 0.5 * a.kinetic_energy());
+}
+
+/// Follower pressure: on the flat lattice an interior node takes exactly p dx² along +z (six
+/// triangles of dx²/2, a third each) and the total is p times the area; after a rigid rotation
+/// of the membrane every nodal force rotates with it (it follows the current normal), to
+/// rounding.
+#[test]
+fn membrane_pressure_is_a_follower_load() {
+    let n = 9;
+    let m = flat_membrane(n);
+    let dx = m.body.spacing;
+    let p = 1e5;
+    let inv_v: Vec<f64> = m.body.volume.iter().map(|v| 1.0 / v).collect();
+    let mut b = vec![[0.0; 3]; m.len()];
+    rupture::peri::membrane::pressure_load(&m.tris, &inv_v, p, &m.body.x, &mut b);
+    let force = |i: usize, b: &[[f64; 3]]| b[i].map(|c| c * m.body.volume[i]);
+    let centre = m.at(4, 4).unwrap();
+    let fc = force(centre, &b);
+    assert!((fc[2] / (p * dx * dx) - 1.0).abs() < 1e-12 && fc[0] == 0.0 && fc[1] == 0.0);
+    let total: f64 = (0..m.len()).map(|i| force(i, &b)[2]).sum();
+    let area = ((n - 1) as f64 * dx).powi(2);
+    assert!((total / (p * area) - 1.0).abs() < 1e-12, "total {total}");
+    // Rotate by 30° about x: z' = y sin + z cos, y' = y cos − z sin.
+    let (sn, cs) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
+    let rot = |v: [f64; 3]| [v[0], v[1] * cs - v[2] * sn, v[1] * sn + v[2] * cs];
+    let xr: Vec<[f64; 3]> = m.body.x.iter().map(|&v| rot(v)).collect();
+    let mut br = vec![[0.0; 3]; m.len()];
+    rupture::peri::membrane::pressure_load(&m.tris, &inv_v, p, &xr, &mut br);
+    for i in 0..m.len() {
+        let (want, got) = (rot(force(i, &b)), force(i, &br));
+        for k in 0..3 {
+            assert!((want[k] - got[k]).abs() < 1e-9 * p * dx * dx, "node {i}");
+        }
+    }
+}
+
+/// Triangles go inactive exactly where a crack cuts one of their edges: a notch between rows 3
+/// and 4 across the whole width cuts both triangles of every square of that strip and no other.
+/// The output plugs straight into the contact code's facets.
+#[test]
+fn membrane_surface_triangles_drop_broken_regions() {
+    let n = 10;
+    let mut m = flat_membrane(n);
+    let dx = m.body.spacing;
+    let (tris, active) = m.surface_triangles();
+    assert_eq!(tris.len(), 2 * (n - 1) * (n - 1));
+    assert!(active.iter().all(|&a| a));
+    let y = 4.0 * dx; // between rows 3 (y = 3.5 dx) and 4
+    m.body.notch([-dx, y], [(n as f64 + 1.0) * dx, y]);
+    let (tris, active) = m.surface_triangles();
+    let row = |i: u32| (m.body.x0[i as usize][1] / dx) as usize;
+    for (t, &a) in tris.iter().zip(&active) {
+        let in_strip = t.iter().any(|&i| row(i) == 3) && t.iter().any(|&i| row(i) == 4);
+        assert_eq!(a, !in_strip, "triangle {t:?}");
+    }
+    assert_eq!(active.iter().filter(|a| !**a).count(), 2 * (n - 1));
+    let facets = rupture::contact::Facets {
+        tris: &tris,
+        active: &active,
+        half_thickness: m.half_thickness(),
+    };
+    assert_eq!(facets.half_thickness, 0.5 * T);
+}
+
+/// Hencky's clamped circular membrane (VALIDATION.md, Shells): w0 = C a (q a/(E h))^(1/3),
+/// C = 0.6448 at ν = 1/3. a/dx = 30, δ = 3 dx, q a/(E h) = 1e-3 (w0 ≈ 0.064 a), pressure ramped
+/// over two fundamental periods with α = ω1 damping, held until w0 moves < 1e-6 w0 per half
+/// period; no pre-tension (explicit dynamics needs no initial stiffness). Measured +1.7 %: the
+/// error falls with dx (+6.7, +3.1, +1.7, +1.1 % at a/dx = 10, 20, 30, 40), the nonlocal clamp
+/// acting as if the membrane were ≈ 0.3 δ wider, towards ≈ −0.9 % from the δ = 3 dx lattice's
+/// 4 % over-stiffness (module docs table: w0 ∝ E^(−1/3)); q a/(E h) = 1e-4 moves it by 0.2 %, so
+/// the moderate-rotation reference holds. Bound 3 % (VALIDATION.md). A factor 2 in c or in the
+/// load moves w0 by 26 %, the 3-D constants' ν = 1/4 (C = 0.6658) by 3.3 %.
+#[test]
+fn hencky_membrane_centre_deflection() {
+    let r = HenckySpec::new(30).run();
+    println!(
+        "Hencky a/dx = 30, δ = 3 dx: {} particles, w0 {:.5e} m vs {:.5e} m: {:+.4}, {} steps, \
+         {:.1} s",
+        r.particles, r.w0, r.reference, r.error, r.steps, r.seconds
+    );
+    assert!(r.converged, "relaxation did not settle");
+    assert!(r.error.abs() < 0.03, "Hencky w0 error {}", r.error);
+}
+
+/// Resolution study at δ = 3 dx, a/dx = 10, 20, 30. The error is the clamp's O(dx) boundary
+/// layer plus a δ/dx-fixed lattice offset (≈ −0.9 %), so the observed order (≈ 1.1, then 1.5)
+/// is not a clean asymptotic one and is only reported. Asserted: the finest error is below half
+/// the coarsest (measured 0.25 of it; even half-order convergence over a 3× refinement would
+/// give 0.58).
+#[test]
+fn hencky_convergence_study() {
+    let rows = hencky_convergence(&[10, 20, 30].map(HenckySpec::new));
+    for r in &rows {
+        println!(
+            "dx {:.3e} δ {:.3e}: {} particles, error {:.4}, {:.2} s",
+            r.spacing, r.horizon, r.particles, r.error, r.wall_seconds
+        );
+    }
+    let orders = observed_orders(&rows);
+    println!("observed orders {orders:.2?}");
+    assert!(
+        rows[2].error < 0.5 * rows[0].error,
+        "no convergence: {rows:?}"
+    );
+}

@@ -1,0 +1,167 @@
+//! Surface particles and their outward normals (seed 000: empty angular sectors, volume-averaged
+//! relative positions), from the current positions and the unbroken bonds.
+//!
+//! Sectors. The directions of a particle's horizon are binned:
+//! - 2-D (xy plane): [`SECTORS_2D`] = 8 sectors of 45° by azimuth, the seed's; the particle is
+//!   on the surface when any sector is empty. The seed asks for 2 consecutive empty sectors (a
+//!   90° wedge), which misses rim particles of a staircase lattice circle (see
+//!   [`empty_run_2d`] and the disc test); one 45° sector is still always filled in a full
+//!   δ = 3 dx square-lattice horizon.
+//! - 3-D: [`BANDS_3D`] = 4 bands of equal width in cos θ (so of equal solid angle) times
+//!   [`SECTORS_3D`] = 8 azimuth sectors of 45°: 32 bins of 4π/32 sr each (as much solid angle as
+//!   a cone of half-angle ≈ 20°). The particle is on the surface when any bin is empty. The bin
+//!   edges lie on lattice directions, so every bin of a full δ = 3 dx horizon of a cubic lattice
+//!   holds a neighbour (an interior particle is never flagged), while a particle of a flat face
+//!   has a whole band or sector empty.
+//!
+//! Normal: n_i ∝ −Σ_j V_j β_ij (x_j − x_i) over unbroken bonds, normalised; the family's centre
+//! of volume lies inside the body, so the normal points out. [`detect`] then averages it over
+//! the surface particles of the family, which removes the lattice staircase's scatter.
+
+use std::f64::consts::PI;
+
+use rayon::prelude::*;
+
+use super::body::{Body, norm, sub};
+
+pub const SECTORS_2D: usize = 8;
+pub const BANDS_3D: usize = 4;
+pub const SECTORS_3D: usize = 8;
+
+/// Which sector test to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dim {
+    /// A plate in the xy plane: azimuth sectors only.
+    Two,
+    Three,
+}
+
+/// Surface flags and unit outward normals (zero where the particle has no unbroken bond).
+#[derive(Debug, Clone, Default)]
+pub struct Surface {
+    pub on_surface: Vec<bool>,
+    /// Averaged over the surface neighbours (see [`detect`]).
+    pub normal: Vec<[f64; 3]>,
+    /// The seed's formula alone, [`normal`].
+    pub raw_normal: Vec<[f64; 3]>,
+}
+
+impl Surface {
+    /// Indices of the surface particles.
+    pub fn ids(&self) -> Vec<usize> {
+        (0..self.on_surface.len())
+            .filter(|&i| self.on_surface[i])
+            .collect()
+    }
+}
+
+/// Azimuth sector in [0, n) of direction d (xy components); the sector edges start at +x.
+fn azimuth_sector(d: [f64; 3], n: usize) -> usize {
+    let mut phi = d[1].atan2(d[0]);
+    if phi < 0.0 {
+        phi += 2.0 * PI;
+    }
+    ((phi / (2.0 * PI) * n as f64) as usize).min(n - 1)
+}
+
+/// Bin of direction d in the 3-D scheme: band (by cos θ) × azimuth sector.
+fn bin_3d(d: [f64; 3]) -> usize {
+    let cz = d[2] / norm(d);
+    let band = (((cz + 1.0) * 0.5 * BANDS_3D as f64) as usize).min(BANDS_3D - 1);
+    band * SECTORS_3D + azimuth_sector(d, SECTORS_3D)
+}
+
+/// Bit b set: bin b of particle i's horizon holds an unbroken-bond neighbour (8 bins in 2-D,
+/// 32 in 3-D, numbered band·8 + sector).
+pub fn filled_bins(body: &Body, i: usize, dim: Dim) -> u64 {
+    let f = &body.families;
+    let xi = body.x[i];
+    let mut filled = 0u64;
+    for k in f.range(i) {
+        if f.is_broken(k) {
+            continue;
+        }
+        let d = sub(body.x[f.neighbour[k] as usize], xi);
+        let b = match dim {
+            Dim::Two => azimuth_sector(d, SECTORS_2D),
+            Dim::Three => bin_3d(d),
+        };
+        filled |= 1 << b;
+    }
+    filled
+}
+
+/// Whether particle i has an empty sector (see the module docs).
+pub fn has_empty_sector(body: &Body, i: usize, dim: Dim) -> bool {
+    let filled = filled_bins(body, i, dim);
+    match dim {
+        Dim::Two => empty_run_2d(filled) >= 1,
+        Dim::Three => filled != (1u64 << (BANDS_3D * SECTORS_3D)) - 1,
+    }
+}
+
+/// Longest cyclic run of empty 2-D sectors in a [`filled_bins`] mask (the seed flags ≥ 2).
+pub fn empty_run_2d(filled: u64) -> usize {
+    let empty = |s: usize| filled & (1 << (s % SECTORS_2D)) == 0;
+    (0..SECTORS_2D)
+        .map(|s| (0..SECTORS_2D).take_while(|&k| empty(s + k)).count())
+        .max()
+        .unwrap_or(0)
+}
+
+/// Unit normal −Σ_j V_j β (x_j − x_i)/|…| over unbroken bonds (zero if the sum vanishes).
+pub fn normal(body: &Body, i: usize) -> [f64; 3] {
+    let f = &body.families;
+    let xi = body.x[i];
+    let mut n = [0.0; 3];
+    for k in f.range(i) {
+        if f.is_broken(k) {
+            continue;
+        }
+        let d = sub(body.x[f.neighbour[k] as usize], xi);
+        for q in 0..3 {
+            n[q] -= f.weight[k] * d[q];
+        }
+    }
+    let l = norm(n);
+    if l > 0.0 { n.map(|c| c / l) } else { [0.0; 3] }
+}
+
+/// Surface flags and normals of every particle. The normal of a surface particle is its raw
+/// normal averaged with those of the surface particles in its family (weights V_j β, unbroken
+/// bonds), then normalised: on a lattice sphere (R = 20–30 dx, δ = 3 dx) the raw normals of the
+/// staircase surface are up to 8° off radial, the averaged ones within 4.2°. Interior particles
+/// keep their raw normal (meaningless there: a full family is point-symmetric).
+pub fn detect(body: &Body, dim: Dim) -> Surface {
+    let (on_surface, raw): (Vec<bool>, Vec<[f64; 3]>) = (0..body.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| (has_empty_sector(body, i, dim), normal(body, i)))
+        .unzip();
+    let f = &body.families;
+    let normal = (0..body.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| {
+            if !on_surface[i] {
+                return raw[i];
+            }
+            let mut n = raw[i].map(|c| c * body.volume[i]);
+            for k in f.range(i) {
+                let j = f.neighbour[k] as usize;
+                if on_surface[j] && !f.is_broken(k) {
+                    for q in 0..3 {
+                        n[q] += f.weight[k] * raw[j][q];
+                    }
+                }
+            }
+            let l = norm(n);
+            if l > 0.0 { n.map(|c| c / l) } else { raw[i] }
+        })
+        .collect();
+    Surface {
+        on_surface,
+        normal,
+        raw_normal: raw,
+    }
+}
