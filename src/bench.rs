@@ -175,3 +175,116 @@ pub fn sph_dam_break_3d(particles: usize, steps: usize) -> Result<SphReport> {
             .collect(),
     })
 }
+
+/// A clamped 50 × 50 mm, 1 mm steel plate of `cells` × `cells` Belytschko–Lin–Tsay quads with
+/// 5 through-thickness points under a sudden 5 MPa: elastic, or XC38 (Swift hardening, no
+/// damage), for which the pressure is several times the collapse load, so most points
+/// return-map within a few dozen steps.
+pub fn shell_plate_scene(cells: usize, plastic: bool) -> String {
+    let material = if plastic {
+        "kind = \"von_mises\"\npreset = \"xc38\"\ndamage = { law = \"none\" }"
+    } else {
+        "kind = \"elastic\"\ndensity = 7860.0\nyoung = 200e9\npoisson = 0.33"
+    };
+    format!(
+        r#"
+[run]
+dimension = 3
+end_time = 1.0
+output_interval = 1.0
+
+[output]
+vtk = false
+
+[[material]]
+name = "steel"
+{material}
+
+[[part]]
+name = "plate"
+kind = "shell"
+material = "steel"
+thickness = 1.0e-3
+layers = 5
+mesh.rectangle = {{ origin = [0.0, 0.0, 0.0], size = [0.05, 0.05], cells = [{cells}, {cells}] }}
+boundary = "clamped"
+pressure = {{ value = 5.0e6 }}
+"#
+    )
+}
+
+pub struct ShellReport {
+    pub plastic: bool,
+    pub elements: usize,
+    pub steps: usize,
+    pub seconds: f64,
+    pub threads: usize,
+    /// Share of points with p > 0 at the end.
+    pub yielded: f64,
+}
+
+impl fmt::Display for ShellReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "Shell step, BLT quads, 5 points, {} ({:.0} % of points yielded), {} thread(s)",
+            if self.plastic {
+                "von Mises (XC38, Swift)"
+            } else {
+                "elastic"
+            },
+            100.0 * self.yielded,
+            self.threads
+        )?;
+        writeln!(f, "  elements             {:>12}", self.elements)?;
+        writeln!(f, "  timed steps          {:>12}", self.steps)?;
+        writeln!(f, "  wall time            {:>12.3} s", self.seconds)?;
+        writeln!(
+            f,
+            "  element-updates/s    {:>12.4e}",
+            (self.elements * self.steps) as f64 / self.seconds
+        )
+    }
+}
+
+/// Times `steps` shell steps after `warmup` untimed ones (for the plastic plate, enough to
+/// yield most of it first).
+pub fn shell_plate(
+    cells: usize,
+    plastic: bool,
+    warmup: usize,
+    steps: usize,
+) -> Result<ShellReport> {
+    let text = shell_plate_scene(cells, plastic);
+    let scene = scene::parse("bench_shell_plate.toml", &text, &[])?;
+    let mut sim = scene::build(&scene, PathBuf::from("out/bench"));
+    sim.initialise()?;
+    for _ in 0..warmup {
+        let dt = sim.dt();
+        sim.step_once(dt)?;
+    }
+    let start = Instant::now();
+    for _ in 0..steps {
+        let dt = sim.dt();
+        sim.step_once(dt)?;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let part = sim.parts[0]
+        .as_any()
+        .downcast_ref::<crate::shell::ShellPart>()
+        .expect("a shell part");
+    let ne = part.element_count();
+    let yielded = (0..ne)
+        .flat_map(|e| (0..5).map(move |k| (e, k)))
+        .filter(|&(e, k)| part.plastic_state(e, k).is_some_and(|s| s.p > 0.0))
+        .count() as f64
+        / (5 * ne) as f64;
+    Ok(ShellReport {
+        plastic,
+        elements: ne,
+        steps,
+        seconds,
+        threads: rayon::current_num_threads(),
+        yielded,
+    })
+}

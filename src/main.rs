@@ -74,7 +74,8 @@ enum Command {
         #[arg(long)]
         collect: bool,
     },
-    /// Measure throughput: SPH particle-steps/s and pair interactions/s on a 3-D dam break.
+    /// Measure throughput: SPH particle-steps/s and pair interactions/s on a 3-D dam break;
+    /// with --shell, shell element-updates/s instead (elastic and plastic plates).
     Bench {
         /// Liquid particles (approximate).
         #[arg(long, default_value_t = 100_000)]
@@ -85,6 +86,12 @@ enum Command {
         /// Worker threads (0: every core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
+        /// Time shell steps instead (elastic and plastic plates, 10 × steps each).
+        #[arg(long)]
+        shell: bool,
+        /// With --shell: quads per side of the plate.
+        #[arg(long, default_value_t = 100)]
+        shell_cells: usize,
     },
 }
 
@@ -198,8 +205,19 @@ fn dispatch(cmd: Command) -> Result<()> {
             particles,
             steps,
             threads,
+            shell,
+            shell_cells,
         } => {
             let pool = pool(threads)?;
+            if shell {
+                for plastic in [false, true] {
+                    let r = pool.install(|| {
+                        rupture::bench::shell_plate(shell_cells, plastic, 200, 10 * steps)
+                    })?;
+                    print!("{r}");
+                }
+                return Ok(());
+            }
             let report = pool.install(|| rupture::bench::sph_dam_break_3d(particles, steps))?;
             print!("{report}");
             Ok(())

@@ -192,10 +192,11 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "material",
-        &["liquid", "elastic"],
+        &["liquid", "elastic", "von_mises"],
         |src, path, kind, v| match kind {
             "liquid" => Ok(Material::Liquid(typed(src, path, v)?)),
             "elastic" => Ok(Material::Elastic(typed(src, path, v)?)),
+            "von_mises" => Ok(Material::VonMises(typed(src, path, v)?)),
             _ => unreachable!("kinds checked by tagged_array"),
         },
     )?;

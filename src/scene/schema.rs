@@ -184,10 +184,82 @@ pub struct ElasticSolid {
     pub poisson: f64,
 }
 
+/// `hardening = { law = ..., ... }` of a von Mises material: σ_y(p) [Pa].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
+pub enum HardeningSpec {
+    /// σ_y = yield + modulus · p.
+    Linear {
+        #[serde(rename = "yield")]
+        yield_stress: f64,
+        modulus: f64,
+    },
+    /// σ_y = k (ε_0 + p)^n, ε_0 = (yield/k)^(1/n).
+    Swift {
+        #[serde(rename = "yield")]
+        yield_stress: f64,
+        k: f64,
+        n: f64,
+    },
+    /// Piecewise linear through [p, σ_y] points (first p = 0), flat after the last.
+    Table { points: Vec<[f64; 2]> },
+}
+
+/// `damage = { law = "lemaitre", eps_d, eps_r, d_c, tau_c, a }`; with the material's `preset`,
+/// keys left out come from the preset, and `law = "none"` removes the preset's damage.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamageSpec {
+    pub law: DamageLawName,
+    #[serde(default)]
+    pub eps_d: Option<f64>,
+    #[serde(default)]
+    pub eps_r: Option<f64>,
+    #[serde(default)]
+    pub d_c: Option<f64>,
+    /// [s]
+    #[serde(default)]
+    pub tau_c: Option<f64>,
+    #[serde(default)]
+    pub a: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DamageLawName {
+    Lemaitre,
+    None,
+}
+
+/// `[[material]]` with `kind = "von_mises"`: plane-stress von Mises plasticity with isotropic
+/// hardening, optionally Lemaitre damage (shells). `preset` (one of
+/// `material::library::NAMES` with plasticity, e.g. "xc38") fills every key not given.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VonMisesSolid {
+    pub name: String,
+    #[serde(default)]
+    pub preset: Option<String>,
+    /// [kg/m³]
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// Young's modulus E [Pa].
+    #[serde(default)]
+    pub young: Option<f64>,
+    /// Poisson's ratio ν.
+    #[serde(default)]
+    pub poisson: Option<f64>,
+    #[serde(default)]
+    pub hardening: Option<HardeningSpec>,
+    #[serde(default)]
+    pub damage: Option<DamageSpec>,
+}
+
 #[derive(Debug, Clone)]
 pub enum Material {
     Liquid(Liquid),
     Elastic(ElasticSolid),
+    VonMises(VonMisesSolid),
 }
 
 impl Material {
@@ -195,6 +267,7 @@ impl Material {
         match self {
             Material::Liquid(l) => &l.name,
             Material::Elastic(e) => &e.name,
+            Material::VonMises(m) => &m.name,
         }
     }
 }
@@ -311,7 +384,7 @@ pub struct PressureLoad {
 #[serde(deny_unknown_fields)]
 pub struct ShellPart {
     pub name: String,
-    /// A material with kind = "elastic".
+    /// A material with kind = "elastic" or "von_mises".
     pub material: String,
     /// [m]
     pub thickness: f64,
@@ -328,6 +401,58 @@ pub struct ShellPart {
     /// Stiffness hourglass coefficient (LS-DYNA convention).
     #[serde(default = "default_hourglass")]
     pub hourglass: f64,
+    /// When an element is removed; never if absent.
+    #[serde(default)]
+    pub erosion: Option<ErosionSpec>,
+}
+
+/// `erosion = "all_points" | { fraction = f } | { min_step = s }`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ErosionSpec {
+    /// Every through-thickness point failed (D ≥ D_c).
+    AllPoints,
+    /// At least this fraction of the through-thickness points failed.
+    Fraction(f64),
+    /// The element's own stable step fell below this [s].
+    MinStep(f64),
+}
+
+impl<'de> Deserialize<'de> for ErosionSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = ErosionSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"all_points\", { fraction = <0..1> } or { min_step = <s> }")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ErosionSpec, E> {
+                match v {
+                    "all_points" => Ok(ErosionSpec::AllPoints),
+                    _ => Err(E::unknown_variant(v, &["all_points"])),
+                }
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<ErosionSpec, A::Error> {
+                use serde::de::Error;
+                let key: Option<String> = map.next_key()?;
+                let out = match key.as_deref() {
+                    Some("fraction") => ErosionSpec::Fraction(map.next_value()?),
+                    Some("min_step") => ErosionSpec::MinStep(map.next_value()?),
+                    Some(k) => return Err(A::Error::unknown_field(k, &["fraction", "min_step"])),
+                    None => return Err(A::Error::custom("an empty erosion table")),
+                };
+                if let Some(k) = map.next_key::<String>()? {
+                    return Err(A::Error::custom(format!(
+                        "erosion takes one rule, `{k}` is a second"
+                    )));
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 fn default_shell_layers() -> usize {
@@ -418,8 +543,10 @@ pub struct NodeDisplacementProbe {
     pub position: Vec<f64>,
 }
 
-/// `[[probe]]` with `kind = "shell_energy"`: columns name.kinetic, name.internal,
-/// name.hourglass, name.external_work [J].
+/// `[[probe]]` with `kind = "shell_energy"`: columns name.kinetic, name.internal (plastic
+/// dissipation included), name.hourglass, name.external_work, name.damping, name.plastic [J];
+/// and the erosion state: name.eroded (count), name.eroded_area (fraction of the initial
+/// area), name.max_damage.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShellEnergyProbe {

@@ -161,6 +161,13 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     ));
                 }
             }
+            Material::VonMises(m) => {
+                if let Err(e) = crate::shell::resolve_von_mises(m) {
+                    let mut full = p.clone();
+                    full.0.extend(e.path.0);
+                    return Err(src.error(&full, e.message, e.fix));
+                }
+            }
         }
     }
 
@@ -442,22 +449,49 @@ fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<()
     if s.run.dimension != 3 {
         return Err(src.error(p, "a shell part needs a 3-D scene", "set run.dimension = 3"));
     }
-    match s.material(&sh.material) {
-        Some(Material::Elastic(_)) => {}
+    let damage = match s.material(&sh.material) {
+        Some(Material::Elastic(_)) => false,
+        Some(Material::VonMises(m)) => crate::shell::resolve_von_mises(m)
+            .map(|r| r.damage.is_some())
+            .unwrap_or(false),
         Some(_) => {
             return Err(src.error(
                 &p.key("material"),
                 format!("material `{}` is not a solid", sh.material),
-                "name a [[material]] with kind = \"elastic\"",
+                "name a [[material]] with kind = \"elastic\" or \"von_mises\"",
             ));
         }
         None => {
             return Err(src.error(
                 &p.key("material"),
                 format!("no material named `{}`", sh.material),
-                "add a [[material]] with kind = \"elastic\" and this name",
+                "add a [[material]] with kind = \"elastic\" or \"von_mises\" and this name",
             ));
         }
+    };
+    match sh.erosion {
+        Some(ErosionSpec::AllPoints | ErosionSpec::Fraction(_)) if !damage => {
+            return Err(src.error(
+                &p.key("erosion"),
+                "erosion by failed points needs a material with damage (no point ever fails)",
+                "give the material damage = { law = \"lemaitre\", ... } (or preset = \"xc38\"), \
+                 or use erosion = { min_step = <s> }",
+            ));
+        }
+        Some(ErosionSpec::Fraction(f)) if !(f > 0.0 && f <= 1.0) => {
+            return Err(src.error(
+                &p.key("erosion").key("fraction"),
+                format!("fraction = {f} is outside (0, 1]"),
+                "give the share of through-thickness points that must fail, e.g. 0.6",
+            ));
+        }
+        Some(ErosionSpec::MinStep(t)) => positive(
+            src,
+            &p.key("erosion").key("min_step"),
+            t,
+            "the smallest element step in s, e.g. min_step = 1.0e-9",
+        )?,
+        _ => {}
     }
     positive(
         src,

@@ -6,6 +6,7 @@
 //! v_y = v̂_y − ẑ θ̂_x, with θ̂ the nodal angular velocities in that frame. Stresses live in the
 //! co-rotational frame, so a rigid rotation leaves them unchanged without a Jaumann term.
 
+use super::point::{ElasticPoint, PointModel};
 use crate::material::Elastic;
 
 pub type V3 = [f64; 3];
@@ -111,9 +112,13 @@ pub struct ElementOut {
     pub q: [f64; 2],
     /// Characteristic length A / longest side.
     pub length: f64,
+    /// Plastic dissipation over the step [J] (part of `d_internal`).
+    pub d_plastic: f64,
+    /// Through-thickness points failed after the step.
+    pub failed: u32,
 }
 
-/// Advances one element by `dt` with node positions `x`, velocities `v` and angular
+/// Advances one elastic element by `dt` with node positions `x`, velocities `v` and angular
 /// velocities `w` (all global), updating `stress` (one entry per section point) and `hg`.
 /// With dt = 0 it only evaluates the forces of the stored state.
 pub fn update(
@@ -123,6 +128,40 @@ pub fn update(
     w: &[V3; 4],
     dt: f64,
     stress: &mut [PointStress],
+    hg: &mut Hourglass,
+) -> ElementOut {
+    let mut h = sec.thickness;
+    let mut none = [(); crate::scene::validate::SHELL_LAYERS_MAX];
+    let n = stress.len();
+    update_with(
+        sec,
+        &ElasticPoint(sec.elastic),
+        x,
+        v,
+        w,
+        dt,
+        &mut h,
+        stress,
+        &mut none[..n],
+        hg,
+    )
+}
+
+/// [`update`] with the point model `M`, its per-point `states`, and the element's current
+/// `thickness` (updated from the mean Δε_zz when `M::INELASTIC`). `sec.elastic` and
+/// `sec.thickness` are not read: the model and `thickness` replace them.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn update_with<M: PointModel>(
+    sec: &Section,
+    model: &M,
+    x: &[V3; 4],
+    v: &[V3; 4],
+    w: &[V3; 4],
+    dt: f64,
+    thickness: &mut f64,
+    stress: &mut [PointStress],
+    states: &mut [M::State],
     hg: &mut Hourglass,
 ) -> ElementOut {
     // Co-rotational frame.
@@ -178,13 +217,17 @@ pub fn update(
         gs[1] += b2[i] * vl[i][2] - 0.25 * tl[i][0];
     }
 
-    let h = sec.thickness;
+    let h = *thickness;
     let half = 0.5 * h;
-    let g = sec.elastic.shear_modulus();
+    let el = model.elastic();
+    let g = el.shear_modulus();
     let ks = SHEAR_CORRECTION * g;
     let (mut n, mut m, mut q) = ([0.0; 3], [0.0; 3], [0.0; 2]);
     let mut d_int = 0.0;
-    for (s, &(zeta, wt)) in stress.iter_mut().zip(&sec.points) {
+    let mut d_pl = 0.0;
+    let mut dzz = 0.0;
+    let mut failed = 0u32;
+    for ((s, st), &(zeta, wt)) in stress.iter_mut().zip(states.iter_mut()).zip(&sec.points) {
         let z = zeta * half;
         let de = [
             dt * (dm[0] + z * kb[0]),
@@ -193,14 +236,10 @@ pub fn update(
         ];
         let dg = [dt * gs[0], dt * gs[1]];
         let old = *s;
-        let ds = sec.elastic.stress(de);
-        s[0] += ds[0];
-        s[1] += ds[1];
-        s[2] += ds[2];
-        s[3] += ks * dg[0];
-        s[4] += ks * dg[1];
+        let out = model.update(st, s, de, [ks * dg[0], ks * dg[1]], dt);
         let vw = wt * half;
-        // Trapezoidal work of the increment: exact for the linear law.
+        // Trapezoidal work of the increment: exact for the linear law, and for a plastic
+        // step it includes the dissipation to second order in the increment.
         d_int += vw
             * 0.5
             * ((old[0] + s[0]) * de[0]
@@ -208,6 +247,11 @@ pub fn update(
                 + (old[2] + s[2]) * de[2]
                 + (old[3] + s[3]) * dg[0]
                 + (old[4] + s[4]) * dg[1]);
+        if M::INELASTIC {
+            d_pl += vw * out.plastic_work;
+            dzz += wt * out.deps_zz;
+            failed += out.failed as u32;
+        }
         for j in 0..3 {
             n[j] += vw * s[j];
             m[j] += vw * z * s[j];
@@ -215,7 +259,13 @@ pub fn update(
         q[0] += vw * s[3];
         q[1] += vw * s[4];
     }
+    if M::INELASTIC {
+        // Mid-surface average of Δε_zz (weights sum to 2); the rate form integrates to
+        // h = h0 exp(∫ε̇_zz dt), which this product reproduces to second order per step.
+        *thickness = h * (1.0 + 0.5 * dzz);
+    }
     d_int *= area;
+    d_pl *= area;
 
     // Local internal forces from the virtual power of the resultants.
     let mut fl = [[0.0; 6]; 4];
@@ -235,7 +285,7 @@ pub fn update(
     let gam: [f64; 4] = std::array::from_fn(|i| 0.25 * (hv[i] - hx * b1[i] - hy * b2[i]));
     let bb: f64 = (0..4).map(|i| b1[i] * b1[i] + b2[i] * b2[i]).sum();
     let r = sec.hourglass;
-    let e = sec.elastic.young();
+    let e = el.young();
     let km = r * e * h * area * bb / 8.0;
     let kbend = r * e * h * h * h * area * bb / 192.0;
     let kw = r * ks * h * h * h * bb / 12.0;
@@ -287,6 +337,8 @@ pub fn update(
         m,
         q,
         length: area / side,
+        d_plastic: d_pl,
+        failed,
     }
 }
 

@@ -6,9 +6,10 @@ use std::path::Path;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::element::{self, Hourglass, PointStress, Section, V3, dot};
+use super::element::{self, ElementOut, Hourglass, PointStress, Section, V3, dot};
 use super::mesh::RectangleGrid;
-use crate::material::Elastic;
+use super::point::{DamagedPoint, DamagedState, ElasticPoint, PlasticPoint, PointModel};
+use crate::material::{DamageState, Elastic, Lemaitre, PointState, VonMises};
 use crate::output::vtk::{Field, FieldData, QuadMesh, write_unstructured};
 use crate::scene::schema::{PressureHistory, PressureLoad, Probe, ShellBoundary};
 use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
@@ -18,6 +19,43 @@ pub const STEP_SAFETY: f64 = 0.9;
 
 /// Stress resultants of the last force evaluation, per element: N (3), M (3), Q (2).
 type Resultants = [f64; 8];
+
+/// The constitutive model of a shell part's points.
+#[derive(Debug, Clone)]
+pub enum ShellModel {
+    Elastic(Elastic),
+    Plastic(VonMises),
+    Damaged(VonMises, Lemaitre),
+}
+
+impl ShellModel {
+    pub fn elastic(&self) -> &Elastic {
+        match self {
+            ShellModel::Elastic(e) => e,
+            ShellModel::Plastic(m) | ShellModel::Damaged(m, _) => m.elastic(),
+        }
+    }
+}
+
+/// When an element is removed (DESIGN.md §4.2). A point has failed when D ≥ D_c.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Erosion {
+    Never,
+    /// Every through-thickness point failed (one in-plane point: all N_z of them).
+    AllPoints,
+    /// At least this fraction of the through-thickness points failed.
+    Fraction(f64),
+    /// The element's own stable step fell below this [s].
+    MinStep(f64),
+}
+
+/// Point model and history, chosen once per part: the element loop is monomorphised on the
+/// variant, and only the variants that need history hold any.
+enum Points {
+    Elastic(ElasticPoint),
+    Plastic(PlasticPoint, Vec<PointState>),
+    Damaged(DamagedPoint, Vec<DamagedState>),
+}
 
 pub struct ShellPart {
     name: String,
@@ -43,6 +81,15 @@ pub struct ShellPart {
     adj_start: Vec<usize>,
     adj: Vec<(u32, u8)>,
     stress: Vec<PointStress>,
+    points: Points,
+    /// Current thickness per element (constant for elastic points).
+    thickness: Vec<f64>,
+    eroded: Vec<bool>,
+    erosion: Erosion,
+    /// Initial element areas, for the eroded area fraction.
+    area0: Vec<f64>,
+    /// Prescribed velocities (node, dof 0–5, value), applied after every kick.
+    prescribed: Vec<(u32, u8, f64)>,
     hg: Vec<Hourglass>,
     resultants: Vec<Resultants>,
     pressure: Option<PressureLoad>,
@@ -54,6 +101,7 @@ pub struct ShellPart {
     e_hourglass: f64,
     w_external: f64,
     e_damping: f64,
+    e_plastic: f64,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -66,7 +114,11 @@ struct State {
     stress: Vec<PointStress>,
     hg: Vec<Hourglass>,
     time: f64,
-    energies: [f64; 4],
+    energies: [f64; 5],
+    thickness: Vec<f64>,
+    eroded: Vec<bool>,
+    plastic: Vec<PointState>,
+    damaged: Vec<DamagedState>,
 }
 
 /// What a shell part is built from (the scene's keys, typed).
@@ -84,7 +136,15 @@ pub struct ShellSpec<'a> {
 }
 
 impl ShellPart {
+    /// An elastic part that never erodes.
     pub fn new(spec: ShellSpec) -> Self {
+        let model = ShellModel::Elastic(spec.elastic);
+        Self::with_model(spec, model, Erosion::Never)
+    }
+
+    /// A part with points of `model` (its elastic constants replace `spec.elastic`).
+    pub fn with_model(mut spec: ShellSpec, model: ShellModel, erosion: Erosion) -> Self {
+        spec.elastic = *model.elastic();
         let section = Section::new(spec.thickness, spec.layers, spec.elastic, spec.hourglass);
         let (x0, quads) = spec.grid.nodes_and_quads();
         let [nx, ny] = spec.grid.cells;
@@ -94,6 +154,7 @@ impl ShellPart {
         let mut inertia = vec![0.0; nn];
         let mut count = vec![0usize; nn];
         let mut min_length = f64::INFINITY;
+        let mut area0 = Vec::with_capacity(quads.len());
         for q in &quads {
             let xs = q.map(|i| x0[i as usize]);
             let out = element::update(
@@ -106,6 +167,7 @@ impl ShellPart {
                 &mut [0.0; 5],
             );
             min_length = min_length.min(out.length);
+            area0.push(out.area);
             let m = spec.density * h * out.area / 4.0;
             // Scaled rotary inertia: the A/8 term keeps the transverse-shear rotation modes
             // slower than the membrane modes, so they never set the step.
@@ -146,6 +208,20 @@ impl ShellPart {
             })
             .collect();
         let ne = quads.len();
+        let np = ne * spec.layers;
+        let points = match model {
+            ShellModel::Elastic(e) => Points::Elastic(ElasticPoint(e)),
+            ShellModel::Plastic(m) => {
+                Points::Plastic(PlasticPoint(m), vec![PointState::default(); np])
+            }
+            ShellModel::Damaged(m, d) => Points::Damaged(
+                DamagedPoint {
+                    plasticity: m,
+                    damage: d,
+                },
+                vec![DamagedState::default(); np],
+            ),
+        };
         ShellPart {
             name: spec.name.to_string(),
             boundary: spec.boundary,
@@ -163,7 +239,13 @@ impl ShellPart {
             fixed,
             adj_start,
             adj,
-            stress: vec![[0.0; 5]; ne * spec.layers],
+            stress: vec![[0.0; 5]; np],
+            points,
+            thickness: vec![h; ne],
+            eroded: vec![false; ne],
+            erosion,
+            area0,
+            prescribed: Vec::new(),
             hg: vec![[0.0; 5]; ne],
             resultants: vec![[0.0; 8]; ne],
             pressure: spec.pressure,
@@ -175,8 +257,105 @@ impl ShellPart {
             e_hourglass: 0.0,
             w_external: 0.0,
             e_damping: 0.0,
+            e_plastic: 0.0,
             section,
         }
+    }
+
+    /// Fixes degree of freedom `dof` (0–2 translations, 3–5 rotations) of `node` at velocity
+    /// `value` (driven tests). The reaction's work is not part of `external_work`.
+    pub fn prescribe(&mut self, node: usize, dof: usize, value: f64) {
+        self.fixed[node][dof] = true;
+        self.prescribed.push((node as u32, dof as u8, value));
+        self.apply_prescribed();
+    }
+
+    fn apply_prescribed(&mut self) {
+        for &(i, a, val) in &self.prescribed {
+            let (i, a) = (i as usize, a as usize);
+            if a < 3 {
+                self.v[i][a] = val;
+            } else {
+                self.w[i][a - 3] = val;
+            }
+        }
+    }
+
+    pub fn element_count(&self) -> usize {
+        self.quads.len()
+    }
+
+    /// Acting stresses of element `e`'s through-thickness points (bottom to top).
+    pub fn point_stress(&self, e: usize) -> &[PointStress] {
+        let n = self.section.points.len();
+        &self.stress[e * n..(e + 1) * n]
+    }
+
+    /// Plastic history of point `k` of element `e` (none for elastic points).
+    pub fn plastic_state(&self, e: usize, k: usize) -> Option<PointState> {
+        let i = e * self.section.points.len() + k;
+        match &self.points {
+            Points::Elastic(_) => None,
+            Points::Plastic(_, s) => Some(s[i]),
+            Points::Damaged(_, s) => Some(s[i].plastic),
+        }
+    }
+
+    /// Damage history of point `k` of element `e` (none without a damage model).
+    pub fn damage_state(&self, e: usize, k: usize) -> Option<DamageState> {
+        match &self.points {
+            Points::Damaged(_, s) => Some(s[e * self.section.points.len() + k].damage),
+            _ => None,
+        }
+    }
+
+    pub fn element_thickness(&self, e: usize) -> f64 {
+        self.thickness[e]
+    }
+
+    pub fn is_eroded(&self, e: usize) -> bool {
+        self.eroded[e]
+    }
+
+    pub fn eroded_count(&self) -> usize {
+        self.eroded.iter().filter(|&&b| b).count()
+    }
+
+    /// Eroded share of the initial area.
+    pub fn eroded_area_fraction(&self) -> f64 {
+        let all: f64 = self.area0.iter().sum();
+        let gone: f64 = self
+            .area0
+            .iter()
+            .zip(&self.eroded)
+            .filter(|(_, e)| **e)
+            .map(|(a, _)| a)
+            .fold(0.0, |s, a| s + a);
+        gone / all
+    }
+
+    /// Largest damage over all points (0 without a damage model).
+    pub fn max_damage(&self) -> f64 {
+        match &self.points {
+            Points::Damaged(_, s) => s.iter().map(|p| p.damage.d).fold(0.0, f64::max),
+            _ => 0.0,
+        }
+    }
+
+    /// Net force and moment on `node` of the last evaluation (external − internal).
+    pub fn net_force(&self, node: usize) -> [f64; 6] {
+        self.force[node]
+    }
+
+    /// Plastic dissipation so far [J] (included in the internal energy).
+    pub fn plastic_work(&self) -> f64 {
+        self.e_plastic
+    }
+
+    /// The element's own stable step at characteristic length `length`.
+    fn element_dt(&self, length: f64) -> f64 {
+        let nu = self.section.elastic.poisson();
+        STEP_SAFETY * length / (self.wave_speed() * (1.0 + nu).sqrt())
     }
 
     pub fn node_count(&self) -> usize {
@@ -242,26 +421,37 @@ impl ShellPart {
     /// Element stresses, internal and external nodal forces at the current state.
     fn evaluate(&mut self, dt: f64) {
         let layers = self.section.points.len();
-        let sec = &self.section;
-        let (x, v, w) = (&self.x, &self.v, &self.w);
-        let outs: Vec<element::ElementOut> = self
-            .quads
-            .par_iter()
-            .zip(self.stress.par_chunks_mut(layers))
-            .zip(self.hg.par_iter_mut())
-            .map(|((q, s), hg)| {
-                let idx = q.map(|i| i as usize);
-                element::update(
-                    sec,
-                    &idx.map(|i| x[i]),
-                    &idx.map(|i| v[i]),
-                    &idx.map(|i| w[i]),
-                    dt,
-                    s,
-                    hg,
-                )
-            })
-            .collect();
+        // Characteristic length below which MinStep erodes: the inverse of element_dt.
+        let l_min = match self.erosion {
+            Erosion::MinStep(t) => t * self.element_dt(1.0).recip(),
+            _ => 0.0,
+        };
+        let rule = Rule {
+            erosion: self.erosion,
+            layers,
+            l_min,
+        };
+        let mut k = Kernel {
+            sec: &self.section,
+            quads: &self.quads,
+            x: &self.x,
+            v: &self.v,
+            w: &self.w,
+            dt,
+            stress: &mut self.stress,
+            hg: &mut self.hg,
+            thickness: &mut self.thickness,
+            eroded: &mut self.eroded,
+            rule,
+        };
+        let outs = match &mut self.points {
+            Points::Elastic(m) => {
+                let mut none = vec![(); k.stress.len()];
+                k.sweep(m, &mut none)
+            }
+            Points::Plastic(m, st) => k.sweep(m, st),
+            Points::Damaged(m, st) => k.sweep(m, st),
+        };
         let p = self.pressure_now();
         let (adj_start, adj) = (&self.adj_start, &self.adj);
         let (f_new, fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
@@ -303,12 +493,16 @@ impl ShellPart {
         for (o, r) in outs.iter().zip(&mut self.resultants) {
             self.e_internal += o.d_internal;
             self.e_hourglass += o.d_hourglass;
+            self.e_plastic += o.d_plastic;
             lmin = lmin.min(o.length);
             *r = [
                 o.n[0], o.n[1], o.n[2], o.m[0], o.m[1], o.m[2], o.q[0], o.q[1],
             ];
         }
-        self.min_length = lmin;
+        // A fully eroded part keeps its last step rather than an infinite one.
+        if lmin.is_finite() {
+            self.min_length = lmin;
+        }
     }
 
     /// Half kick: v ← v + dt/2 (F/m − c v), explicit in the damping term.
@@ -336,6 +530,7 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
+        self.apply_prescribed();
     }
 
     /// Half kick with the damping term implicit: v ← (v + dt/2 F/m) / (1 + c dt/2).
@@ -364,6 +559,7 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
+        self.apply_prescribed();
     }
 
     fn mesh_write(&self, path: &Path) -> std::io::Result<()> {
@@ -383,8 +579,25 @@ impl ShellPart {
             .chunks(layers)
             .map(|s| [s[layers - 1][0], s[layers - 1][1], s[layers - 1][2]])
             .collect();
-        let thickness = vec![self.section.thickness; self.quads.len()];
-        let mesh = QuadMesh {
+        let ne = self.quads.len();
+        // Per-layer histories, bottom (k = 0) to top.
+        let mut layer_names: Vec<String> = Vec::new();
+        let mut layer_data: Vec<Vec<f64>> = Vec::new();
+        let per_layer = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..ne).map(f).collect() };
+        for k in 0..layers {
+            if !matches!(self.points, Points::Elastic(_)) {
+                layer_names.push(format!("plastic_strain_{k}"));
+                layer_data.push(per_layer(&|e| {
+                    self.plastic_state(e, k).map_or(0.0, |p| p.p)
+                }));
+            }
+            if matches!(self.points, Points::Damaged(..)) {
+                layer_names.push(format!("damage_{k}"));
+                layer_data.push(per_layer(&|e| self.damage_state(e, k).map_or(0.0, |d| d.d)));
+            }
+        }
+        let eroded: Vec<i32> = self.eroded.iter().map(|&b| b as i32).collect();
+        let mut mesh = QuadMesh {
             points: &self.x,
             quads: &self.quads,
             point_fields: vec![
@@ -416,10 +629,22 @@ impl ShellPart {
                 },
                 Field::Scalar {
                     name: "thickness",
-                    data: FieldData::F64(&thickness),
+                    data: FieldData::F64(&self.thickness),
                 },
             ],
         };
+        if self.erosion != Erosion::Never {
+            mesh.cell_fields.push(Field::Scalar {
+                name: "eroded",
+                data: FieldData::I32(&eroded),
+            });
+        }
+        for (name, data) in layer_names.iter().zip(&layer_data) {
+            mesh.cell_fields.push(Field::Scalar {
+                name,
+                data: FieldData::F64(data),
+            });
+        }
         write_unstructured(path, &mesh)
     }
 
@@ -437,6 +662,101 @@ impl ShellPart {
     }
 }
 
+/// The erosion test of one element after its update.
+#[derive(Clone, Copy)]
+struct Rule {
+    erosion: Erosion,
+    layers: usize,
+    /// MinStep: the characteristic length of the minimum step.
+    l_min: f64,
+}
+
+impl Rule {
+    #[inline]
+    fn erodes(&self, o: &ElementOut) -> bool {
+        match self.erosion {
+            Erosion::Never => false,
+            Erosion::AllPoints => o.failed as usize == self.layers,
+            Erosion::Fraction(f) => o.failed as f64 >= f * self.layers as f64,
+            Erosion::MinStep(_) => o.length < self.l_min,
+        }
+    }
+}
+
+/// What the element loop reads and writes, split from the part so that the point states
+/// can be borrowed separately.
+struct Kernel<'a> {
+    sec: &'a Section,
+    quads: &'a [[u32; 4]],
+    x: &'a [V3],
+    v: &'a [V3],
+    w: &'a [V3],
+    dt: f64,
+    stress: &'a mut [PointStress],
+    hg: &'a mut [Hourglass],
+    thickness: &'a mut [f64],
+    eroded: &'a mut [bool],
+    rule: Rule,
+}
+
+/// An element that carries nothing: no force, no pressure (zero area), no step limit.
+fn removed() -> ElementOut {
+    ElementOut {
+        force: [[0.0; 6]; 4],
+        d_internal: 0.0,
+        d_hourglass: 0.0,
+        normal: [0.0; 3],
+        area: 0.0,
+        n: [0.0; 3],
+        m: [0.0; 3],
+        q: [0.0; 2],
+        length: f64::INFINITY,
+        d_plastic: 0.0,
+        failed: 0,
+    }
+}
+
+impl Kernel<'_> {
+    fn sweep<M: PointModel>(&mut self, model: &M, states: &mut [M::State]) -> Vec<ElementOut> {
+        let layers = self.sec.points.len();
+        let (sec, x, v, w, dt, rule) = (self.sec, self.x, self.v, self.w, self.dt, self.rule);
+        self.quads
+            .par_iter()
+            .zip(self.stress.par_chunks_mut(layers))
+            .zip(states.par_chunks_mut(layers))
+            .zip(self.hg.par_iter_mut())
+            .zip(self.thickness.par_iter_mut())
+            .zip(self.eroded.par_iter_mut())
+            .map(|(((((q, s), st), hg), h), gone)| {
+                if *gone {
+                    return removed();
+                }
+                let idx = q.map(|i| i as usize);
+                let mut o = element::update_with(
+                    sec,
+                    model,
+                    &idx.map(|i| x[i]),
+                    &idx.map(|i| v[i]),
+                    &idx.map(|i| w[i]),
+                    dt,
+                    h,
+                    s,
+                    st,
+                    hg,
+                );
+                if rule.erodes(&o) {
+                    // The work of this step stays in the balance; from now on no force.
+                    *gone = true;
+                    let (di, dh, dp, f) = (o.d_internal, o.d_hourglass, o.d_plastic, o.failed);
+                    o = removed();
+                    (o.d_internal, o.d_hourglass, o.d_plastic, o.failed) = (di, dh, dp, f);
+                }
+                o
+            })
+            .collect()
+    }
+}
+
 impl Part for ShellPart {
     fn name(&self) -> &str {
         &self.name
@@ -448,13 +768,19 @@ impl Part for ShellPart {
             kind: "shell".into(),
             count: self.quads.len(),
             detail: format!(
-                "{}×{} Belytschko–Lin–Tsay quads, {} nodes, h = {} m, {} Gauss points, {:?} edges, step {:.3e} s",
+                "{}×{} Belytschko–Lin–Tsay quads, {} nodes, h = {} m, {} Gauss points, {}, {:?} edges, erosion {:?}, step {:.3e} s",
                 self.cells[0],
                 self.cells[1],
                 self.x.len(),
                 self.section.thickness,
                 self.section.points.len(),
+                match self.points {
+                    Points::Elastic(_) => "elastic",
+                    Points::Plastic(..) => "von Mises",
+                    Points::Damaged(..) => "von Mises + Lemaitre damage",
+                },
                 self.boundary,
+                self.erosion,
                 self.stable_dt()
             ),
         }]
@@ -470,6 +796,12 @@ impl Part for ShellPart {
         nn * (std::mem::size_of::<V3>() * 5 + 48 + 16 + 6 + 16)
             + ne * (16 + 40 + 64)
             + self.stress.len() * 40
+            + ne * (8 + 1 + 8)
+            + match &self.points {
+                Points::Elastic(_) => 0,
+                Points::Plastic(_, s) => s.len() * std::mem::size_of::<PointState>(),
+                Points::Damaged(_, s) => s.len() * std::mem::size_of::<DamagedState>(),
+            }
     }
 
     fn init(&mut self, _timers: &mut Timers) -> Result<(), Failure> {
@@ -548,9 +880,18 @@ impl Part for ShellPart {
                         "hourglass",
                         "external_work",
                         "damping",
+                        "plastic",
+                        "eroded",
+                        "eroded_area",
+                        "max_damage",
                     ]
                     .iter()
-                    .zip(e)
+                    .zip(e.into_iter().chain([
+                        self.e_plastic,
+                        self.eroded_count() as f64,
+                        self.eroded_area_fraction(),
+                        self.max_damage(),
+                    ]))
                     .map(|(n, v)| (format!("{}.{n}", p.name), v))
                     .collect(),
                 )
@@ -605,7 +946,18 @@ impl Part for ShellPart {
                 self.e_hourglass,
                 self.w_external,
                 self.e_damping,
+                self.e_plastic,
             ],
+            thickness: self.thickness.clone(),
+            eroded: self.eroded.clone(),
+            plastic: match &self.points {
+                Points::Plastic(_, s) => s.clone(),
+                _ => Vec::new(),
+            },
+            damaged: match &self.points {
+                Points::Damaged(_, s) => s.clone(),
+                _ => Vec::new(),
+            },
         };
         postcard::to_stdvec(&s).unwrap_or_default()
     }
@@ -613,6 +965,17 @@ impl Part for ShellPart {
     fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
         let s: State =
             postcard::from_bytes(bytes).map_err(|e| format!("unreadable shell state: {e}"))?;
+        let histories = match &self.points {
+            Points::Elastic(_) => s.plastic.is_empty() && s.damaged.is_empty(),
+            Points::Plastic(_, p) => s.plastic.len() == p.len() && s.damaged.is_empty(),
+            Points::Damaged(_, p) => s.damaged.len() == p.len() && s.plastic.is_empty(),
+        };
+        if !histories || s.thickness.len() != self.quads.len() {
+            return Err(
+                "the checkpoint's shell point histories do not match the scene's material model"
+                    .into(),
+            );
+        }
         if s.x.len() != self.x.len() || s.stress.len() != self.stress.len() {
             return Err(format!(
                 "the checkpoint holds {} shell nodes and {} section points, the scene builds {} and {}",
@@ -630,11 +993,19 @@ impl Part for ShellPart {
         self.stress = s.stress;
         self.hg = s.hg;
         self.time = s.time;
+        self.thickness = s.thickness;
+        self.eroded = s.eroded;
+        match &mut self.points {
+            Points::Elastic(_) => {}
+            Points::Plastic(_, p) => *p = s.plastic,
+            Points::Damaged(_, p) => *p = s.damaged,
+        }
         [
             self.e_internal,
             self.e_hourglass,
             self.w_external,
             self.e_damping,
+            self.e_plastic,
         ] = s.energies;
         // Resultants for output: re-evaluate without advancing.
         let saved = (
@@ -642,9 +1013,16 @@ impl Part for ShellPart {
             self.f_ext.clone(),
             self.e_internal,
             self.e_hourglass,
+            self.e_plastic,
         );
         self.evaluate(0.0);
-        (self.force, self.f_ext, self.e_internal, self.e_hourglass) = saved;
+        (
+            self.force,
+            self.f_ext,
+            self.e_internal,
+            self.e_hourglass,
+            self.e_plastic,
+        ) = saved;
         Ok(())
     }
 }
