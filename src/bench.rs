@@ -288,3 +288,43 @@ pub fn shell_plate(
         yielded,
     })
 }
+
+/// The peridynamics figures of [`crate::peri::bench_run`] (a 2-D glass plate, δ = 3 dx, every
+/// bond loaded, none broken), in the layout of the SPH and shell reports.
+pub struct PeriBench(pub crate::peri::PeriReport);
+
+impl fmt::Display for PeriBench {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = &self.0;
+        writeln!(
+            f,
+            "Peridynamics step, bond-based PMB, 2-D plate, δ = 3 dx, {} thread(s)",
+            r.threads
+        )?;
+        writeln!(f, "  particles            {:>12}", r.particles)?;
+        writeln!(
+            f,
+            "  bonds (both ends)    {:>12}  ({:.1}/particle)",
+            r.bonds,
+            r.bonds as f64 / r.particles.max(1) as f64
+        )?;
+        writeln!(f, "  timed steps          {:>12}", r.steps)?;
+        writeln!(f, "  wall time            {:>12.3} s", r.seconds)?;
+        writeln!(
+            f,
+            "  particle-steps/s     {:>12.4e}",
+            (r.particles * r.steps) as f64 / r.seconds
+        )?;
+        writeln!(
+            f,
+            "  bond-updates/s       {:>12.4e}",
+            r.bond_updates_per_s()
+        )
+    }
+}
+
+/// Times `steps` PD steps on [`crate::peri::bench_plate`] of about `particles` particles (after
+/// one untimed step that also computes the initial forces).
+pub fn peri_plate(particles: usize, steps: usize) -> PeriBench {
+    PeriBench(crate::peri::bench_run(particles, steps))
+}

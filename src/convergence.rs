@@ -198,3 +198,114 @@ pub fn format_table(table: &[Level]) -> String {
     }
     s
 }
+
+/// A built-in resolution study (`rupture convergence --case NAME`), no scene file needed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Case {
+    /// Hencky's clamped membrane under pressure (peridynamics), a/dx = 10, 20, 30, ...
+    Hencky,
+}
+
+/// The Hencky levels: a/dx = 10 k for k = 1..=levels, δ = 3 dx.
+pub fn hencky_levels(levels: usize) -> Vec<crate::peri::HenckySpec> {
+    (1..=levels)
+        .map(|k| crate::peri::HenckySpec::new(10 * k))
+        .collect()
+}
+
+/// Runs the Hencky membrane study coarse to fine and writes convergence.csv (spacing, horizon,
+/// particles, error, wall_seconds), convergence.png (error vs dx) and convergence_cost.png
+/// (error vs wall time) into `out`.
+pub fn hencky_study(
+    levels: usize,
+    out: &Path,
+    verbose: bool,
+) -> Result<Vec<crate::peri::ConvergenceRow>> {
+    if levels == 0 {
+        bail!("--levels must be at least 1");
+    }
+    let mut rows = Vec::with_capacity(levels);
+    for spec in hencky_levels(levels) {
+        if verbose {
+            eprintln!(
+                "level a/dx = {}: dx = {:.4e} m, δ = {:.4e} m",
+                spec.radius_cells,
+                spec.dx(),
+                spec.horizon()
+            );
+        }
+        rows.extend(crate::peri::hencky_convergence(&[spec]));
+    }
+    let mut csv = CsvSeries::new(["spacing", "horizon", "particles", "error", "wall_seconds"]);
+    for r in &rows {
+        csv.push(vec![
+            r.spacing,
+            r.horizon,
+            r.particles as f64,
+            r.error,
+            r.wall_seconds,
+        ])
+        .expect("five columns");
+    }
+    std::fs::create_dir_all(out)?;
+    csv.write(&out.join("convergence.csv"))?;
+    let title = "Hencky membrane (PD, δ = 3 dx): centre deflection error";
+    // A zero error cannot sit on a log axis.
+    let positive = |x: f64, e: f64| (e > 0.0).then_some((x, e));
+    let plots = [
+        (
+            "convergence.png",
+            "particle spacing dx [m]",
+            title.to_string(),
+        ),
+        (
+            "convergence_cost.png",
+            "wall time [s]",
+            format!("{title}: cost"),
+        ),
+    ];
+    for (i, (file, x_label, title)) in plots.into_iter().enumerate() {
+        let points = rows
+            .iter()
+            .filter_map(|r| positive(if i == 0 { r.spacing } else { r.wall_seconds }, r.error))
+            .collect();
+        plot_png(
+            &out.join(file),
+            &PlotSpec {
+                title,
+                x_label: x_label.into(),
+                y_label: "|w0 / w0_Hencky − 1|".into(),
+                log_x: true,
+                log_y: true,
+                series: vec![Series {
+                    label: "error".into(),
+                    points,
+                    style: SeriesStyle::LineMarkers,
+                }],
+            },
+            900,
+            600,
+        )?;
+    }
+    Ok(rows)
+}
+
+/// A built-in study as an aligned text table, with the observed order between levels.
+pub fn format_case_table(rows: &[crate::peri::ConvergenceRow]) -> String {
+    let orders = crate::peri::observed_orders(rows);
+    let mut s = format!(
+        "{:>12} {:>12} {:>10} {:>12} {:>8} {:>10}\n",
+        "dx [m]", "δ [m]", "particles", "error", "order", "wall [s]"
+    );
+    for (i, r) in rows.iter().enumerate() {
+        let order = match i.checked_sub(1).and_then(|k| orders.get(k)) {
+            Some(p) if p.is_finite() => format!("{p:.2}"),
+            _ => "-".into(),
+        };
+        s += &format!(
+            "{:>12.4e} {:>12.4e} {:>10} {:>12.4e} {:>8} {:>10.2}\n",
+            r.spacing, r.horizon, r.particles, r.error, order, r.wall_seconds
+        );
+    }
+    s
+}

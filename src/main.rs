@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::Ordering;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 
 use rupture::scene;
@@ -47,15 +47,21 @@ enum Command {
     },
     /// Version, features and threads.
     Info,
-    /// Run a scene at several resolutions: error against its [[reference]] data vs wall time.
+    /// Run a scene at several resolutions: error against its [[reference]] data vs wall time;
+    /// with --case, a built-in study instead of a scene.
     Convergence {
-        scene: PathBuf,
-        /// Number of resolutions: the scene's spacing and `levels - 1` coarser ones (×ratio each).
+        /// The scene (not with --case).
+        scene: Option<PathBuf>,
+        /// A built-in study instead of a scene: `hencky` (PD membrane, a/dx = 10, 20, 30, ...).
+        #[arg(long, value_enum)]
+        case: Option<rupture::convergence::Case>,
+        /// Number of resolutions: the scene's spacing and `levels - 1` coarser ones (×ratio
+        /// each); with --case hencky, a/dx = 10, 20, ..., 10 × levels.
         #[arg(long, default_value_t = 3)]
         levels: usize,
-        /// Spacing ratio between levels.
-        #[arg(long, default_value_t = 2.0)]
-        ratio: f64,
+        /// Spacing ratio between levels (scenes only; default 2).
+        #[arg(long)]
+        ratio: Option<f64>,
         #[arg(long)]
         out: Option<PathBuf>,
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -75,7 +81,8 @@ enum Command {
         collect: bool,
     },
     /// Measure throughput: SPH particle-steps/s and pair interactions/s on a 3-D dam break;
-    /// with --shell, shell element-updates/s instead (elastic and plastic plates).
+    /// with --shell, shell element-updates/s instead (elastic and plastic plates); with --peri,
+    /// peridynamics bond-updates/s.
     Bench {
         /// Liquid particles (approximate).
         #[arg(long, default_value_t = 100_000)]
@@ -92,6 +99,12 @@ enum Command {
         /// With --shell: quads per side of the plate.
         #[arg(long, default_value_t = 100)]
         shell_cells: usize,
+        /// Time peridynamics steps instead (bond-updates/s on a 2-D plate, 10 × steps).
+        #[arg(long, conflicts_with = "shell")]
+        peri: bool,
+        /// With --peri: particles of the plate (approximate).
+        #[arg(long, default_value_t = 100_000)]
+        peri_particles: usize,
     },
 }
 
@@ -157,11 +170,26 @@ fn dispatch(cmd: Command) -> Result<()> {
         }
         Command::Convergence {
             scene: path,
+            case,
             levels,
             ratio,
             out,
             set,
         } => {
+            let path = match (path, case) {
+                (Some(_), Some(_)) => {
+                    bail!("give either a SCENE or --case, not both")
+                }
+                (None, None) => bail!("give a SCENE to refine, or a built-in study with --case"),
+                (None, Some(case)) => {
+                    if ratio.is_some() || !set.is_empty() {
+                        bail!("--ratio and --set apply to scenes, not to --case");
+                    }
+                    return case_convergence(case, levels, out);
+                }
+                (Some(path), None) => path,
+            };
+            let ratio = ratio.unwrap_or(2.0);
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(format!(
                     "convergence_{}",
@@ -207,8 +235,15 @@ fn dispatch(cmd: Command) -> Result<()> {
             threads,
             shell,
             shell_cells,
+            peri,
+            peri_particles,
         } => {
             let pool = pool(threads)?;
+            if peri {
+                let r = pool.install(|| rupture::bench::peri_plate(peri_particles, 10 * steps));
+                print!("{r}");
+                return Ok(());
+            }
             if shell {
                 for plastic in [false, true] {
                     let r = pool.install(|| {
@@ -223,6 +258,28 @@ fn dispatch(cmd: Command) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn case_convergence(
+    case: rupture::convergence::Case,
+    levels: usize,
+    out: Option<PathBuf>,
+) -> Result<()> {
+    use rupture::convergence::{Case, format_case_table, hencky_study};
+    let (rows, out) = match case {
+        Case::Hencky => {
+            let out = out.unwrap_or_else(|| PathBuf::from("out/convergence_hencky"));
+            (hencky_study(levels, &out, true)?, out)
+        }
+    };
+    print!("{}", format_case_table(&rows));
+    println!(
+        "written: {}, {}, {}",
+        out.join("convergence.csv").display(),
+        out.join("convergence.png").display(),
+        out.join("convergence_cost.png").display()
+    );
+    Ok(())
 }
 
 fn print_plan(scene: &scene::Scene, sim: &Simulation) {
@@ -247,6 +304,10 @@ fn print_plan(scene: &scene::Scene, sim: &Simulation) {
                         .map_or("all SPH parts".to_string(), |p| p.join(", "))
                 )
             }
+            scene::schema::Interaction::Contact(c) => println!(
+                "  contact          {:?}  {} (liquid particles) against {} (facets, both faces), {} sweeps",
+                c.method, c.between[0], c.between[1], c.iterations
+            ),
         }
     }
     let dt = sim.dt();

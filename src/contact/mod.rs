@@ -11,6 +11,8 @@
 //! - [`penalty`]: a force k⟨−g⟩₊ n with k = s m*/Δt², m* the effective mass of the contact, so
 //!   the contact never limits the step (s ≈ 0.1).
 
+pub mod coupling;
+
 /// A read/write view of a point set: positions, velocities, inverse masses (0 = fixed).
 pub struct Points<'a> {
     pub x: &'a [[f64; 3]],

@@ -217,8 +217,13 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "interaction",
-        &["gravity"],
-        |src, path, _, v| Ok(Interaction::Gravity(typed(src, path, v)?)),
+        &["gravity", "contact"],
+        |src, path, kind, v| {
+            Ok(match kind {
+                "gravity" => Interaction::Gravity(typed(src, path, v)?),
+                _ => Interaction::Contact(typed(src, path, v)?),
+            })
+        },
     )?;
     let probes = tagged_array(
         src,

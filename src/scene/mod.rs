@@ -20,7 +20,24 @@ pub fn build(scene: &Scene, out_dir: PathBuf) -> Simulation {
         parts.push(sph);
     }
     parts.extend(crate::shell::build(scene));
-    Simulation::new(scene, parts, out_dir)
+    let mut sim = Simulation::new(scene, parts, out_dir);
+    for it in &scene.interactions {
+        if let schema::Interaction::Contact(c) = it {
+            // Validated: the first name is an SPH part (the SPH system), the second a shell.
+            let points = sim.parts.iter().position(|p| p.name() == "sph");
+            let surface = sim.parts.iter().position(|p| p.name() == c.between[1]);
+            if let (Some(points), Some(surface)) = (points, surface) {
+                sim.interactions
+                    .push(Box::new(crate::contact::coupling::LagrangeContact::new(
+                        format!("contact {}–{}", c.between[0], c.between[1]),
+                        points,
+                        surface,
+                        c.iterations,
+                    )));
+            }
+        }
+    }
+    sim
 }
 
 /// The default output folder of a scene: `[output] dir`, else `out/<file stem>`.

@@ -494,6 +494,31 @@ pub struct Gravity {
 #[derive(Debug, Clone)]
 pub enum Interaction {
     Gravity(Gravity),
+    Contact(ContactSpec),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactMethod {
+    /// Exact non-penetration by velocity impulses (momentum conserved to round-off).
+    Lagrange,
+}
+
+/// `[[interaction]]` with `kind = "contact"`: liquid particles (slaves) against the facets of
+/// a shell (master), on both faces; eroded elements leave the surface.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    pub method: ContactMethod,
+    /// [SPH part, shell part]; every liquid particle of the SPH system takes part.
+    pub between: Vec<String>,
+    /// Projected Gauss–Seidel sweeps per step.
+    #[serde(default = "default_contact_iterations")]
+    pub iterations: usize,
+}
+
+fn default_contact_iterations() -> usize {
+    20
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]

@@ -362,6 +362,43 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     }
                 }
             }
+            Interaction::Contact(c) => {
+                if c.between.len() != 2 {
+                    return Err(src.error(
+                        &p.key("between"),
+                        format!("{} names; contact pairs two parts", c.between.len()),
+                        "write between = [\"<SPH part>\", \"<shell part>\"]",
+                    ));
+                }
+                if !matches!(s.part(&c.between[0]), Some(Part::Sph(_))) {
+                    return Err(src.error(
+                        &p.key("between").index(0),
+                        format!("no SPH part named `{}`", c.between[0]),
+                        "name an SPH part first (its liquid particles are the contact slaves)",
+                    ));
+                }
+                if !matches!(s.part(&c.between[1]), Some(Part::Shell(_))) {
+                    return Err(src.error(
+                        &p.key("between").index(1),
+                        format!("no shell part named `{}`", c.between[1]),
+                        "name a shell part second (its facets are the contact surface)",
+                    ));
+                }
+                if dim != 3 {
+                    return Err(src.error(
+                        &p,
+                        "contact with a shell needs a 3-D scene",
+                        "set run.dimension = 3",
+                    ));
+                }
+                if c.iterations == 0 {
+                    return Err(src.error(
+                        &p.key("iterations"),
+                        "iterations = 0",
+                        "use iterations = 20",
+                    ));
+                }
+            }
         }
     }
 
@@ -591,6 +628,7 @@ fn gravity_acts_on(s: &Scene, part: &str) -> bool {
             .parts
             .as_ref()
             .is_none_or(|ps| ps.iter().any(|p| p == part)),
+        Interaction::Contact(_) => false,
     })
 }
 

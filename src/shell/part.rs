@@ -100,6 +100,11 @@ pub struct ShellPart {
     e_internal: f64,
     e_hourglass: f64,
     w_external: f64,
+    /// Contact surface: two triangles per quad, their active flags and the nodes' inverse
+    /// masses (0 where a translation is fixed); built on first use.
+    contact_tris: Vec<[u32; 3]>,
+    contact_active: Vec<bool>,
+    contact_inv_mass: Vec<f64>,
     e_damping: f64,
     e_plastic: f64,
 }
@@ -256,6 +261,9 @@ impl ShellPart {
             e_internal: 0.0,
             e_hourglass: 0.0,
             w_external: 0.0,
+            contact_tris: Vec::new(),
+            contact_active: Vec::new(),
+            contact_inv_mass: Vec::new(),
             e_damping: 0.0,
             e_plastic: 0.0,
             section,
@@ -356,6 +364,17 @@ impl ShellPart {
     fn element_dt(&self, length: f64) -> f64 {
         let nu = self.section.elastic.poisson();
         STEP_SAFETY * length / (self.wave_speed() * (1.0 + nu).sqrt())
+    }
+
+    /// Linear momentum Σ m v of the nodes.
+    pub fn momentum(&self) -> V3 {
+        let mut p = [0.0; 3];
+        for (m, v) in self.mass.iter().zip(&self.v) {
+            for a in 0..3 {
+                p[a] += m * v[a];
+            }
+        }
+        p
     }
 
     pub fn node_count(&self) -> usize {
@@ -816,8 +835,11 @@ impl Part for ShellPart {
         STEP_SAFETY * self.min_length / (self.wave_speed() * (1.0 + nu).sqrt())
     }
 
-    fn predict(&mut self, dt: f64) {
+    fn kick(&mut self, dt: f64) {
         self.kick_explicit(dt);
+    }
+
+    fn drift(&mut self, dt: f64) {
         for i in 0..self.x.len() {
             for a in 0..3 {
                 self.x[i][a] += dt * self.v[i][a];
@@ -825,6 +847,37 @@ impl Part for ShellPart {
         }
         self.time += dt;
         self.dt = dt;
+    }
+
+    fn contact_surface(&mut self) -> Option<crate::sim::part::ContactSurface<'_>> {
+        if self.contact_tris.is_empty() {
+            for q in &self.quads {
+                self.contact_tris.push([q[0], q[1], q[2]]);
+                self.contact_tris.push([q[0], q[2], q[3]]);
+            }
+            self.contact_inv_mass = (0..self.x.len())
+                .map(|i| {
+                    if self.fixed[i][..3].iter().any(|&f| f) {
+                        0.0
+                    } else {
+                        1.0 / self.mass[i]
+                    }
+                })
+                .collect();
+            self.contact_active = vec![true; self.contact_tris.len()];
+        }
+        for (e, &gone) in self.eroded.iter().enumerate() {
+            self.contact_active[2 * e] = !gone;
+            self.contact_active[2 * e + 1] = !gone;
+        }
+        Some(crate::sim::part::ContactSurface {
+            x: &self.x,
+            v: &mut self.v,
+            inv_mass: &self.contact_inv_mass,
+            tris: &self.contact_tris,
+            active: &self.contact_active,
+            half_thickness: 0.5 * self.section.thickness,
+        })
     }
 
     fn forces(&mut self, timers: &mut Timers) -> Result<(), Failure> {

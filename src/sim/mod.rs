@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::output::{CsvSeries, PvdCollection};
 use crate::scene::schema::{Probe, Scene};
-use part::{Failure, FailureKind, Globals, Part, Timers};
+use part::{Failure, FailureKind, Globals, Interaction, Part, Timers};
 
 /// Why a run ended early.
 #[derive(Debug, thiserror::Error)]
@@ -75,6 +75,7 @@ const CHECKPOINT_FORMAT: u32 = 1;
 
 pub struct Simulation {
     pub parts: Vec<Box<dyn Part>>,
+    pub interactions: Vec<Box<dyn Interaction>>,
     pub probes: Vec<Probe>,
     pub end_time: f64,
     pub output_interval: f64,
@@ -101,6 +102,7 @@ impl Simulation {
         let pvd = PvdCollection::new(out_dir.join("frames.pvd"));
         Simulation {
             parts,
+            interactions: Vec::new(),
             probes: scene.probes.clone(),
             end_time: run.end_time,
             output_interval: run.output_interval,
@@ -194,7 +196,13 @@ impl Simulation {
     pub fn step_once(&mut self, dt: f64) -> Result<(), RunError> {
         let t0 = Instant::now();
         for p in &mut self.parts {
-            p.predict(dt);
+            p.kick(dt);
+        }
+        for c in &mut self.interactions {
+            c.apply(&mut self.parts, dt);
+        }
+        for p in &mut self.parts {
+            p.drift(dt);
         }
         Timers::lap(&mut self.timers.update, t0);
         for i in 0..self.parts.len() {

@@ -96,8 +96,30 @@ pub struct Description {
     pub detail: String,
 }
 
+/// Point set another part can push on (contact slaves): SPH particles in 3-D.
+pub struct ContactPoints<'a> {
+    pub x: &'a [[f64; 3]],
+    pub v: &'a mut [[f64; 3]],
+    pub mass: &'a [f64],
+    /// Contact radius of a point (half the particle spacing).
+    pub radius: f64,
+}
+
+/// Triangle surface other parts are pushed by (contact masters): shell or membrane facets.
+pub struct ContactSurface<'a> {
+    pub x: &'a [[f64; 3]],
+    pub v: &'a mut [[f64; 3]],
+    /// 1/m per node; 0 where the node's translation is prescribed.
+    pub inv_mass: &'a [f64],
+    pub tris: &'a [[u32; 3]],
+    /// False for facets of eroded elements.
+    pub active: &'a [bool],
+    pub half_thickness: f64,
+}
+
 /// A body of the scene, advanced by the driver with the global explicit step:
-/// `predict(dt)` (first half kick and drift), `forces()`, `correct(dt)` (second half kick).
+/// `kick(dt)` (first half kick), interactions (velocity impulses), `drift(dt)`, `forces()`,
+/// `correct(dt)` (second half kick).
 pub trait Part: Send {
     fn name(&self) -> &str;
     /// What the part built, one entry per scene part it holds.
@@ -109,7 +131,10 @@ pub trait Part: Send {
     fn init(&mut self, timers: &mut Timers) -> Result<(), Failure>;
     /// Largest stable step of the current state (safety factor included).
     fn stable_dt(&self) -> f64;
-    fn predict(&mut self, dt: f64);
+    /// First half kick: v += dt/2 a.
+    fn kick(&mut self, dt: f64);
+    /// Drift with the (possibly contact-corrected) half-step velocities: x += dt v.
+    fn drift(&mut self, dt: f64);
     fn forces(&mut self, timers: &mut Timers) -> Result<(), Failure>;
     fn correct(&mut self, dt: f64);
     /// Non-finite values, items outside the domain, unphysical states.
@@ -125,8 +150,23 @@ pub trait Part: Send {
     fn mean_neighbours(&self) -> Option<f64> {
         None
     }
+    /// The part's points as contact slaves, if it has any (3-D only).
+    fn contact_points(&mut self) -> Option<ContactPoints<'_>> {
+        None
+    }
+    /// The part's surface as contact master, if it has one.
+    fn contact_surface(&mut self) -> Option<ContactSurface<'_>> {
+        None
+    }
     /// For tests and tools that need the concrete part.
     fn as_any(&self) -> &dyn std::any::Any;
     fn save(&self) -> Vec<u8>;
     fn load(&mut self, bytes: &[u8]) -> Result<(), String>;
+}
+
+/// An effect between parts applied by the driver every step (contact impulses).
+pub trait Interaction: Send {
+    fn name(&self) -> &str;
+    /// Velocity impulses between the first half kick and the drift of every part.
+    fn apply(&mut self, parts: &mut [Box<dyn Part>], dt: f64);
 }

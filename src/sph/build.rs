@@ -41,6 +41,7 @@ fn gravity_on<const D: usize>(scene: &Scene, part: &str) -> [f64; D] {
                     }
                 }
             }
+            Interaction::Contact(_) => {}
         }
     }
     g

@@ -232,13 +232,31 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
         self.stable_dt_of_state()
     }
 
-    fn predict(&mut self, dt: f64) {
+    fn kick(&mut self, dt: f64) {
+        let half = 0.5 * dt;
+        let l = &mut self.liquid;
+        l.v.par_iter_mut()
+            .zip(l.a.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(v, a)| {
+                for k in 0..D {
+                    v[k] += half * a[k];
+                }
+            });
+        l.rho
+            .par_iter_mut()
+            .zip(l.drho.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(rho, d)| *rho += half * d);
+    }
+
+    fn drift(&mut self, dt: f64) {
         let half = 0.5 * dt;
         let grid = &self.grid;
         let l = &mut self.liquid;
         (
             l.x.par_iter_mut(),
-            l.v.par_iter_mut(),
+            l.v.par_iter(),
             l.vp.par_iter_mut(),
             l.a.par_iter(),
         )
@@ -246,23 +264,15 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             .with_min_len(CHUNK)
             .for_each(|(x, v, vp, a)| {
                 for k in 0..D {
-                    v[k] += half * a[k];
                     x[k] += dt * v[k];
                     vp[k] = v[k] + half * a[k];
                 }
                 Self::wrap_periodic(x, grid);
             });
-        (
-            l.rho.par_iter_mut(),
-            l.rhop.par_iter_mut(),
-            l.drho.par_iter(),
-        )
+        (l.rhop.par_iter_mut(), l.rho.par_iter(), l.drho.par_iter())
             .into_par_iter()
             .with_min_len(CHUNK)
-            .for_each(|(rho, rhop, d)| {
-                *rho += half * d;
-                *rhop = *rho + half * d;
-            });
+            .for_each(|(rhop, rho, d)| *rhop = *rho + half * d);
         if self.walls_move {
             let w = &mut self.wall;
             w.x.par_iter_mut()
@@ -275,6 +285,21 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
                     Self::wrap_periodic(x, grid);
                 });
         }
+    }
+
+    fn contact_points(&mut self) -> Option<crate::sim::part::ContactPoints<'_>> {
+        if D != 3 {
+            return None;
+        }
+        let l = &mut self.liquid;
+        let (x, _) = l.x.as_flattened().as_chunks::<3>();
+        let (v, _) = l.v.as_flattened_mut().as_chunks_mut::<3>();
+        Some(crate::sim::part::ContactPoints {
+            x,
+            v,
+            mass: &l.mass,
+            radius: 0.5 * self.params.dx,
+        })
     }
 
     fn forces(&mut self, timers: &mut Timers) -> Result<(), Failure> {

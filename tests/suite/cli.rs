@@ -219,6 +219,94 @@ fn bench_reports_throughput() {
     }
 }
 
+/// `rupture bench --peri` reports the peridynamics throughput.
+#[test]
+fn bench_peri_reports_bond_updates() {
+    let stdout = rupture_ok(&[
+        os("bench"),
+        os("--peri"),
+        os("--peri-particles"),
+        os("5000"),
+        os("--steps"),
+        os("2"),
+    ]);
+    for unit in [
+        "bond-updates/s",
+        "particles",
+        "bonds",
+        "thread",
+        "wall time",
+    ] {
+        assert!(stdout.contains(unit), "no `{unit}` in:\n{stdout}");
+    }
+    let rate: f64 = stdout
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("bond-updates/s"))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no bond-updates/s figure in:\n{stdout}"));
+    assert!(rate.is_finite() && rate > 0.0, "{rate}");
+}
+
+/// `rupture convergence --case hencky` runs the built-in membrane study coarse to fine: the
+/// error falls with dx, and the table and both plots are written.
+#[test]
+fn convergence_hencky_case_writes_table_and_plots() {
+    let out = common::tempdir();
+    let dir = out.path().to_str().unwrap();
+    let stdout = rupture_ok(&[
+        os("convergence"),
+        os("--case"),
+        os("hencky"),
+        os("--levels"),
+        os("2"),
+        os("--out"),
+        os(dir),
+    ]);
+    assert!(
+        stdout.contains("particles") && stdout.contains("order"),
+        "{stdout}"
+    );
+    let (header, rows) = rupture::output::read_csv(&out.path().join("convergence.csv")).unwrap();
+    assert_eq!(
+        header,
+        ["spacing", "horizon", "particles", "error", "wall_seconds"]
+    );
+    assert_eq!(rows.len(), 2);
+    assert!(rows[0][0] > rows[1][0], "coarse level first");
+    assert!(
+        rows.iter()
+            .all(|r| r[3].is_finite() && r[3] > 0.0 && r[4] > 0.0),
+        "{rows:?}"
+    );
+    assert!(rows[1][3] < rows[0][3], "error decreases with dx: {rows:?}");
+    for png in ["convergence.png", "convergence_cost.png"] {
+        let bytes = std::fs::read(out.path().join(png)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{png} is not a PNG");
+    }
+}
+
+/// `rupture convergence` wants exactly one of SCENE and --case.
+#[test]
+fn convergence_wants_a_scene_or_a_case() {
+    for args in [
+        vec![os("convergence")],
+        vec![
+            os("convergence"),
+            os("inputs/dam_break_2d.toml"),
+            os("--case"),
+            os("hencky"),
+        ],
+    ] {
+        let out = rupture(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(
+            stderr.contains("SCENE") && stderr.contains("--case") && !stderr.contains("panicked"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
 /// Ctrl-C (SIGINT) stops a run after the current step with a checkpoint and the command that
 /// continues it.
 #[test]

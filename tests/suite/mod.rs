@@ -4,6 +4,7 @@ mod acoustic;
 mod cli;
 mod compression;
 mod contact;
+mod coupling;
 mod dam_break;
 mod driver;
 mod hydrostatic;

@@ -287,7 +287,8 @@ fn rigid_body_motion_gives_no_internal_force() {
     }
     let dt = part.stable_dt();
     for _ in 0..200 {
-        part.predict(dt);
+        part.kick(dt);
+        part.drift(dt);
         part.forces(&mut timers).unwrap();
         part.correct(dt);
     }
@@ -461,7 +462,8 @@ fn drive(part: &mut ShellPart, max: usize, mut each: impl FnMut(&ShellPart, usiz
     part.init(&mut timers).unwrap();
     let dt = part.stable_dt();
     for n in 0..max {
-        part.predict(dt);
+        part.kick(dt);
+        part.drift(dt);
         part.forces(&mut timers).unwrap();
         part.correct(dt);
         if !each(part, n) {
@@ -1184,7 +1186,8 @@ fn checkpoint_restores_plastic_and_damage_histories() {
     let dt = b.stable_dt();
     let mut timers = Timers::default();
     for _ in 0..800 {
-        b.predict(dt);
+        b.kick(dt);
+        b.drift(dt);
         b.forces(&mut timers).unwrap();
         b.correct(dt);
     }

@@ -1,0 +1,221 @@
+//! SPH–shell coupling through Lagrange-multiplier contact (DESIGN.md §4.4).
+
+use super::common;
+use rupture::shell::ShellPart;
+use rupture::sph::kernel::WendlandC2;
+use rupture::sph::system::System;
+
+const COLUMN: &str = r#"
+[run]
+dimension = 3
+end_time = 0.3
+cfl = 0.25
+output_interval = 0.3
+probe_interval = 0.002
+domain = { min = [-0.05, -0.05, -0.1], max = [0.15, 0.15, 0.2] }
+
+[sph]
+spacing = 0.01
+kernel = "wendland_c2"
+smoothing_ratio = 1.3
+alpha = 0.1
+density_diffusion = 0.1
+
+[[material]]
+name = "water"
+kind = "liquid"
+density = 1000.0
+sound_speed = 14.0
+
+[[material]]
+name = "rubber"
+kind = "elastic"
+density = 1000.0
+young = 1.0e6
+poisson = 0.3
+
+[[part]]
+name = "column"
+kind = "sph"
+material = "water"
+hydrostatic = true
+region.box = { min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.05] }
+
+[[part]]
+name = "sides"
+kind = "walls"
+tank = { min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.1] }
+open = ["-z", "+z"]
+
+[[part]]
+name = "plate"
+kind = "shell"
+material = "rubber"
+thickness = 0.01
+mesh.rectangle = { origin = [0.0, 0.0, -0.005], size = [0.1, 0.1], cells = [10, 10] }
+boundary = "clamped"
+damping = 100.0
+
+[[interaction]]
+kind = "gravity"
+acceleration = [0.0, 0.0, -9.81]
+
+[[interaction]]
+kind = "contact"
+method = "lagrange"
+between = ["column", "plate"]
+
+[[probe]]
+name = "centre"
+kind = "node_displacement"
+part = "plate"
+position = [0.05, 0.05, -0.005]
+
+[output]
+vtk = false
+"#;
+
+/// The same plate under the uniform pressure q = ρ g H, without liquid.
+const PRESSURE: &str = r#"
+[run]
+dimension = 3
+end_time = 0.3
+output_interval = 0.3
+probe_interval = 0.002
+
+[[material]]
+name = "rubber"
+kind = "elastic"
+density = 1000.0
+young = 1.0e6
+poisson = 0.3
+
+[[part]]
+name = "plate"
+kind = "shell"
+material = "rubber"
+thickness = 0.01
+mesh.rectangle = { origin = [0.0, 0.0, -0.005], size = [0.1, 0.1], cells = [10, 10] }
+boundary = "clamped"
+damping = 100.0
+pressure = { value = -490.5, history = "step" }
+
+[[probe]]
+name = "centre"
+kind = "node_displacement"
+part = "plate"
+position = [0.05, 0.05, -0.005]
+
+[output]
+vtk = false
+"#;
+
+fn late_mean(sim: &rupture::sim::Simulation) -> f64 {
+    let t = common::probe(sim, "time");
+    let w = common::probe(sim, "centre.z");
+    super::hydrostatic::window_mean(&t, &w, 0.15, 0.3)
+}
+
+/// A 5 cm water column resting on a clamped plate (a/h = 10, damped to rest): the plate
+/// carries the column through contact impulses alone and deflects as under the uniform
+/// pressure ρgH, within 5 % (the residual is the load the side walls take by artificial
+/// viscosity and the discreteness of the bottom particle layer). The Mindlin plate at a/h = 10
+/// deflects 1.19 × the Kirchhoff value 0.0012655 q a⁴/D; the shell reproduces that on its own
+/// (tests/suite/shell.rs), so the comparison isolates the coupling.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn water_column_on_a_clamped_plate() {
+    let out = common::tempdir();
+    let mut coupled = common::build(COLUMN, &[], out.path());
+    coupled.run().expect("the coupled run");
+    let mut alone = common::build(PRESSURE, &[], &out.path().join("alone"));
+    alone.run().expect("the plate alone");
+    let (wc, wp) = (late_mean(&coupled), late_mean(&alone));
+    eprintln!(
+        "centre deflection: coupled {wc:e} m, uniform pressure {wp:e} m, ratio {:.4}",
+        wc / wp
+    );
+    assert!(
+        wp < 0.0 && (wc / wp - 1.0).abs() < 0.05,
+        "coupled {wc:e} m, uniform pressure {wp:e} m"
+    );
+    // No liquid particle passed the plate: all stay above its lowest point minus nothing.
+    let sys = coupled.parts[0]
+        .as_any()
+        .downcast_ref::<System<3, WendlandC2>>()
+        .unwrap();
+    let zmin = sys
+        .liquid
+        .x
+        .iter()
+        .map(|x| x[2])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        zmin > -0.005 + 1.5 * wc,
+        "a particle at z = {zmin} is below the deflected plate"
+    );
+    let mass = common::global(&coupled, "mass");
+    assert!(mass.iter().all(|m| (m - mass[0]).abs() <= 1e-12 * mass[0]));
+}
+
+/// A block of liquid (no gravity, no walls) thrown at a free plate: the contact impulses and
+/// the SPH and shell internal forces all cancel in pairs, so the total momentum of liquid and
+/// plate stays what it was, to round-off.
+#[test]
+fn thrown_block_conserves_momentum_through_contact() {
+    let text = COLUMN
+        .replace("hydrostatic = true", "velocity = [0.0, 0.0, -2.0]")
+        .replace(
+            "min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.05] }\n\n[[part]]\nname = \"sides\"",
+            "min = [0.02, 0.02, 0.02], max = [0.08, 0.08, 0.06] }\n\n[[part]]\nname = \"sides\"",
+        )
+        .replace("boundary = \"clamped\"", "boundary = \"free\"")
+        .replace("damping = 100.0", "damping = 0.0");
+    let text = text
+        .split("[[part]]\nname = \"sides\"")
+        .next()
+        .unwrap()
+        .to_string()
+        + "[[part]]\nname = \"plate\""
+        + text.split("[[part]]\nname = \"plate\"").nth(1).unwrap();
+    let text = text.replace(
+        "[[interaction]]\nkind = \"gravity\"\nacceleration = [0.0, 0.0, -9.81]\n\n",
+        "",
+    );
+    let out = common::tempdir();
+    let mut sim = common::build(&text, &["run.end_time=0.04"], out.path());
+    let momentum = |sim: &rupture::sim::Simulation| -> [f64; 3] {
+        let sys = sim.parts[0]
+            .as_any()
+            .downcast_ref::<System<3, WendlandC2>>()
+            .unwrap();
+        let shell = sim.parts[1].as_any().downcast_ref::<ShellPart>().unwrap();
+        let mut p = shell.momentum();
+        for (m, v) in sys.liquid.mass.iter().zip(&sys.liquid.v) {
+            for a in 0..3 {
+                p[a] += m * v[a];
+            }
+        }
+        p
+    };
+    sim.initialise().unwrap();
+    let p0 = momentum(&sim);
+    let scale = p0[2].abs();
+    let mut hit = false;
+    for _ in 0..300 {
+        let dt = sim.dt();
+        sim.step_once(dt).expect("step");
+        let p = momentum(&sim);
+        for a in 0..3 {
+            assert!(
+                (p[a] - p0[a]).abs() <= 1e-12 * scale,
+                "momentum {a}: {} vs {}",
+                p[a],
+                p0[a]
+            );
+        }
+        let shell = sim.parts[1].as_any().downcast_ref::<ShellPart>().unwrap();
+        hit |= shell.momentum()[2] < -1e-3 * scale;
+    }
+    assert!(hit, "the block reached the plate and pushed it");
+}
