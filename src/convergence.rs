@@ -72,9 +72,26 @@ pub fn study(
         bail!("--levels must be at least 1 and --ratio above 1");
     }
     let base = scene::load(path, overrides)?;
-    let Some(sph) = &base.sph else {
-        bail!("{}: the scene has no [sph] table to refine", path.display())
-    };
+    // What a level refines: the SPH spacing and every rectangular shell mesh, together.
+    let sph_spacing = base.sph.as_ref().map(|s| s.spacing);
+    let shells: Vec<(usize, [usize; 2], f64)> = base
+        .parts
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| match p {
+            scene::schema::Part::Shell(sh) => {
+                let r = &sh.mesh.rectangle;
+                Some((i, [r.cells[0], r.cells[1]], r.size[0] / r.cells[0] as f64))
+            }
+            _ => None,
+        })
+        .collect();
+    if sph_spacing.is_none() && shells.is_empty() {
+        bail!(
+            "{}: the scene has neither [sph] nor a shell mesh to refine",
+            path.display()
+        );
+    }
     if base.references.is_empty() {
         bail!(
             "{}: the scene has no [[reference]] data to measure the error against; add one",
@@ -83,16 +100,33 @@ pub fn study(
     }
     let mut table = Vec::new();
     for k in (0..levels).rev() {
-        let spacing = sph.spacing * ratio.powi(k as i32);
+        let coarsen = ratio.powi(k as i32);
         let mut set = overrides.to_vec();
-        set.push(format!("sph.spacing={spacing:e}"));
+        if let Some(dx) = sph_spacing {
+            set.push(format!("sph.spacing={:e}", dx * coarsen));
+        }
+        for (i, cells, _) in &shells {
+            let c = cells.map(|n| ((n as f64 / coarsen).round() as usize).max(1));
+            set.push(format!(
+                "part[{i}].mesh.rectangle.cells=[{}, {}]",
+                c[0], c[1]
+            ));
+        }
         set.push("output.vtk=false".into());
+        // The level's size: the particle spacing, else the element size of the first shell.
+        let spacing = sph_spacing.map_or_else(
+            || {
+                let (_, cells, h) = shells[0];
+                h * cells[0] as f64 / ((cells[0] as f64 / coarsen).round().max(1.0))
+            },
+            |dx| dx * coarsen,
+        );
         let scene = scene::load(path, &set)?;
         let dir = out.join(format!("dx_{spacing:.4e}"));
         let mut sim = scene::build(&scene, dir);
         let particles = sim.item_count();
         if verbose {
-            eprintln!("level dx = {spacing:.4e} m: {particles} particles");
+            eprintln!("level dx = {spacing:.4e} m: {particles} particles/elements");
         }
         let started = Instant::now();
         let summary = sim

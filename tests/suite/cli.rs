@@ -351,3 +351,31 @@ fn sigint_writes_a_checkpoint() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(out.path().join("checkpoint.bin").exists());
 }
+
+/// `rupture convergence` on a shell scene refines the mesh: the error of the clamped plate
+/// against Kirchhoff's static deflection falls from 4 × 4 to 10 × 10 elements.
+#[test]
+fn convergence_refines_a_shell_mesh() {
+    let out = common::tempdir();
+    let dir = out.path().to_str().unwrap();
+    rupture_ok(&[
+        os("convergence"),
+        os("inputs/plate_pressure_elastic.toml"),
+        os("--levels"),
+        os("2"),
+        os("--ratio"),
+        os("2.5"),
+        os("--out"),
+        os(dir),
+        os("--set"),
+        os("part[0].mesh.rectangle.cells=[10, 10]"),
+    ]);
+    let (_, rows) = rupture::output::read_csv(&out.path().join("convergence.csv")).unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0][1], 16.0, "4 × 4 elements first");
+    assert_eq!(rows[1][1], 100.0);
+    assert!(
+        rows[1][2] < rows[0][2],
+        "the error falls with refinement: {rows:?}"
+    );
+}
