@@ -112,6 +112,25 @@ impl<const D: usize, K: Kernel + 'static> System<D, K> {
         write_polydata(path, &cloud)
     }
 
+    /// v += dt/2 a and ρ += dt/2 Dρ/Dt: both half kicks of the step.
+    fn half_kick(&mut self, dt: f64) {
+        let half = 0.5 * dt;
+        let l = &mut self.liquid;
+        l.v.par_iter_mut()
+            .zip(l.a.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(v, a)| {
+                for k in 0..D {
+                    v[k] += half * a[k];
+                }
+            });
+        l.rho
+            .par_iter_mut()
+            .zip(l.drho.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(rho, d)| *rho += half * d);
+    }
+
     fn stable_dt_of_state(&self) -> f64 {
         let h = self.kernel.h();
         let l = &self.liquid;
@@ -233,21 +252,7 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
     }
 
     fn kick(&mut self, dt: f64) {
-        let half = 0.5 * dt;
-        let l = &mut self.liquid;
-        l.v.par_iter_mut()
-            .zip(l.a.par_iter())
-            .with_min_len(CHUNK)
-            .for_each(|(v, a)| {
-                for k in 0..D {
-                    v[k] += half * a[k];
-                }
-            });
-        l.rho
-            .par_iter_mut()
-            .zip(l.drho.par_iter())
-            .with_min_len(CHUNK)
-            .for_each(|(rho, d)| *rho += half * d);
+        self.half_kick(dt);
     }
 
     fn drift(&mut self, dt: f64) {
@@ -315,21 +320,7 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
     }
 
     fn correct(&mut self, dt: f64) {
-        let half = 0.5 * dt;
-        let l = &mut self.liquid;
-        l.v.par_iter_mut()
-            .zip(l.a.par_iter())
-            .with_min_len(CHUNK)
-            .for_each(|(v, a)| {
-                for k in 0..D {
-                    v[k] += half * a[k];
-                }
-            });
-        l.rho
-            .par_iter_mut()
-            .zip(l.drho.par_iter())
-            .with_min_len(CHUNK)
-            .for_each(|(rho, d)| *rho += half * d);
+        self.half_kick(dt);
     }
 
     fn check(&self) -> Result<(), Failure> {
