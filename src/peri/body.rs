@@ -471,43 +471,7 @@ impl Body {
 
     /// One velocity-Verlet (kick–drift–kick) step.
     pub fn step(&mut self, dt: f64) {
-        if !self.forces_current {
-            self.compute_forces();
-        }
-        let h = 0.5 * dt;
-        let work: f64 = (self.x.par_iter_mut(), self.v.par_iter_mut())
-            .into_par_iter()
-            .enumerate()
-            .with_min_len(MIN_LEN)
-            .map(|(i, (xi, vi))| {
-                let mask = self.prescribed[i];
-                let mut p = 0.0;
-                for k in 0..3 {
-                    if mask & (1 << k) != 0 {
-                        vi[k] = self.prescribed_v[i][k];
-                    } else {
-                        vi[k] += h * self.a[i][k];
-                    }
-                    xi[k] += dt * vi[k];
-                    p += self.body_force[i][k] * vi[k];
-                }
-                p * self.volume[i] * dt
-            })
-            .sum();
-        self.external_work += work;
-        self.compute_forces();
-        (self.v.par_iter_mut(), self.a.par_iter())
-            .into_par_iter()
-            .zip(self.prescribed.par_iter())
-            .with_min_len(MIN_LEN)
-            .for_each(|((vi, ai), &mask)| {
-                for k in 0..3 {
-                    if mask & (1 << k) == 0 {
-                        vi[k] += h * ai[k];
-                    }
-                }
-            });
-        self.time += dt;
+        self.step_with(dt, 0.0, |_, _| {});
     }
 
     /// One velocity-Verlet step with mass-proportional damping (acceleration −α v) and a body
