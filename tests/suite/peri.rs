@@ -618,7 +618,7 @@ fn flat_membrane(n: usize) -> Membrane {
 /// release is lower at every sample than undamped (`step` is `step_with` at α = 0), and far
 /// lower after 200 steps.
 #[test]
-fn damped_step_reduces_to_verlet() {
+fn damping_only_removes_energy() {
     let make = || {
         let mut b = plate(12, 12, 3.0, Quadrature::Full);
         for i in 0..b.len() {
