@@ -301,7 +301,7 @@ fn print_plan(scene: &scene::Scene, sim: &Simulation) {
                     g.acceleration,
                     g.parts
                         .as_ref()
-                        .map_or("all SPH parts".to_string(), |p| p.join(", "))
+                        .map_or("every SPH and shell part".to_string(), |p| p.join(", "))
                 )
             }
             scene::schema::Interaction::Contact(c) => println!(

@@ -486,7 +486,7 @@ impl Part {
 pub struct Gravity {
     /// [m/s²]
     pub acceleration: Vec<f64>,
-    /// Parts it acts on; all SPH parts if absent.
+    /// SPH and shell parts it acts on; all of them if absent.
     #[serde(default)]
     pub parts: Option<Vec<String>>,
 }

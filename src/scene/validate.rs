@@ -352,11 +352,11 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 vector(src, &p.key("acceleration"), &g.acceleration, dim)?;
                 if let Some(names) = &g.parts {
                     for (k, n) in names.iter().enumerate() {
-                        if !matches!(s.part(n), Some(Part::Sph(_))) {
+                        if !matches!(s.part(n), Some(Part::Sph(_) | Part::Shell(_))) {
                             return Err(src.error(
                                 &p.key("parts").index(k),
-                                format!("no SPH part named `{n}`"),
-                                "name SPH parts of this scene",
+                                format!("no SPH or shell part named `{n}`"),
+                                "name SPH or shell parts of this scene",
                             ));
                         }
                     }

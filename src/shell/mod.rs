@@ -189,6 +189,24 @@ pub fn resolve_von_mises(m: &VonMisesSolid) -> Result<Solid, Issue> {
 }
 
 /// One part per `[[part]] kind = "shell"` of a validated scene.
+/// Sum of the gravity interactions acting on the shell part `name`.
+fn gravity_on(scene: &Scene, name: &str) -> [f64; 3] {
+    let mut g = [0.0; 3];
+    for it in &scene.interactions {
+        if let crate::scene::schema::Interaction::Gravity(gr) = it
+            && gr
+                .parts
+                .as_ref()
+                .is_none_or(|ps| ps.iter().any(|p| p == name))
+        {
+            for k in 0..3 {
+                g[k] += gr.acceleration[k];
+            }
+        }
+    }
+    g
+}
+
 pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
     let mut out: Vec<Box<dyn Part>> = Vec::new();
     for p in &scene.parts {
@@ -233,6 +251,7 @@ pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
             boundary: s.boundary,
             pressure: s.pressure.clone(),
             damping: s.damping,
+            gravity: gravity_on(scene, &s.name),
         };
         out.push(Box::new(ShellPart::with_model(spec, model, erosion)));
     }

@@ -94,6 +94,7 @@ pub struct ShellPart {
     resultants: Vec<Resultants>,
     pressure: Option<PressureLoad>,
     damping: f64,
+    gravity: V3,
     time: f64,
     dt: f64,
     min_length: f64,
@@ -138,6 +139,8 @@ pub struct ShellSpec<'a> {
     pub boundary: ShellBoundary,
     pub pressure: Option<PressureLoad>,
     pub damping: f64,
+    /// Body acceleration of gravity interactions acting on the part [m/s²].
+    pub gravity: V3,
 }
 
 impl ShellPart {
@@ -255,6 +258,7 @@ impl ShellPart {
             resultants: vec![[0.0; 8]; ne],
             pressure: spec.pressure,
             damping: spec.damping,
+            gravity: spec.gravity,
             time: 0.0,
             dt: 0.0,
             min_length,
@@ -472,12 +476,12 @@ impl ShellPart {
             Points::Damaged(m, st) => k.sweep(m, st),
         };
         let p = self.pressure_now();
-        let (adj_start, adj) = (&self.adj_start, &self.adj);
+        let (adj_start, adj, mass, g) = (&self.adj_start, &self.adj, &self.mass, self.gravity);
         let (f_new, fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
             .into_par_iter()
             .map(|i| {
                 let mut f = [0.0; 6];
-                let mut fe = [0.0; 3];
+                let mut fe: [f64; 3] = std::array::from_fn(|a| mass[i] * g[a]);
                 for &(e, c) in &adj[adj_start[i]..adj_start[i + 1]] {
                     let o = &outs[e as usize];
                     let fi = o.force[c as usize];

@@ -75,7 +75,7 @@ position = [0.05, 0.05, -0.005]
 vtk = false
 "#;
 
-/// The same plate under the uniform pressure q = ρ g H, without liquid.
+/// The same plate under the uniform pressure q = ρ g H and its own weight, without liquid.
 const PRESSURE: &str = r#"
 [run]
 dimension = 3
@@ -99,6 +99,10 @@ mesh.rectangle = { origin = [0.0, 0.0, -0.005], size = [0.1, 0.1], cells = [10, 
 boundary = "clamped"
 damping = 100.0
 pressure = { value = -490.5, history = "step" }
+
+[[interaction]]
+kind = "gravity"
+acceleration = [0.0, 0.0, -9.81]
 
 [[probe]]
 name = "centre"
@@ -218,4 +222,26 @@ fn thrown_block_conserves_momentum_through_contact() {
         hit |= shell.momentum()[2] < -1e-3 * scale;
     }
     assert!(hit, "the block reached the plate and pushed it");
+}
+
+/// Gravity acts on a shell when the scene asks: a clamped plate under its own weight deflects
+/// as under the uniform pressure ρ_s h g (small deflection: follower and fixed-direction loads
+/// agree to second order in the slope, w0/a ≈ 1e-3 here).
+#[test]
+fn shell_under_its_own_weight() {
+    let out = common::tempdir();
+    let weight = PRESSURE.replace("pressure = { value = -490.5, history = \"step\" }\n", "");
+    let mut w = common::build(&weight, &[], out.path());
+    w.run().expect("runs");
+    let no_gravity = PRESSURE.replace("value = -490.5", "value = -98.1").replace(
+        "[[interaction]]\nkind = \"gravity\"\nacceleration = [0.0, 0.0, -9.81]\n",
+        "",
+    );
+    let mut p = common::build(&no_gravity, &[], &out.path().join("p"));
+    p.run().expect("runs");
+    let (ww, wp) = (late_mean(&w), late_mean(&p));
+    assert!(
+        ww < 0.0 && (ww / wp - 1.0).abs() < 1e-3,
+        "own weight {ww:e} m, pressure rho h g {wp:e} m"
+    );
 }

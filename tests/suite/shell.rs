@@ -279,6 +279,7 @@ fn rigid_body_motion_gives_no_internal_force() {
         boundary: ShellBoundary::Free,
         pressure: None,
         damping: 0.0,
+        gravity: [0.0; 3],
     });
     let mut timers = Timers::default();
     part.init(&mut timers).unwrap();
@@ -412,6 +413,7 @@ fn strip(nx: usize, model: ShellModel, erosion: Erosion, damping: f64) -> ShellP
             boundary: ShellBoundary::Free,
             pressure: None,
             damping,
+            gravity: [0.0; 3],
         },
         model,
         erosion,
