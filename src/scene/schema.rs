@@ -364,6 +364,8 @@ pub enum PressureHistory {
     Step,
     /// Linear from 0 to the value over `ramp_time`, then constant.
     Ramp,
+    /// value × f(t), f piecewise linear through `table = [[t, f], ...]`, constant outside.
+    Table,
 }
 
 /// `pressure = { value, history, ramp_time }`: uniform pressure along the shell normal.
@@ -377,6 +379,36 @@ pub struct PressureLoad {
     /// [s], needed with history = "ramp".
     #[serde(default)]
     pub ramp_time: Option<f64>,
+    /// [[t (s), factor], ...] with increasing t, needed with history = "table".
+    #[serde(default)]
+    pub table: Option<Vec<[f64; 2]>>,
+}
+
+impl PressureLoad {
+    /// The pressure at time t.
+    pub fn at(&self, t: f64) -> f64 {
+        match self.history {
+            PressureHistory::Step => self.value,
+            PressureHistory::Ramp => match self.ramp_time {
+                Some(r) if r > 0.0 => self.value * (t / r).min(1.0),
+                _ => self.value,
+            },
+            PressureHistory::Table => {
+                let pts = self.table.as_deref().unwrap_or(&[]);
+                let k = pts.partition_point(|p| p[0] <= t);
+                let f = match (k, pts.len()) {
+                    (_, 0) => 1.0,
+                    (0, _) => pts[0][1],
+                    (k, n) if k == n => pts[n - 1][1],
+                    (k, _) => {
+                        let (a, b) = (pts[k - 1], pts[k]);
+                        a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
+                    }
+                };
+                self.value * f
+            }
+        }
+    }
 }
 
 /// `[[part]]` with `kind = "shell"`: Belytschko–Lin–Tsay quads.

@@ -604,7 +604,43 @@ fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<()
                     "remove ramp_time or write history = \"ramp\"",
                 ));
             }
-            (PressureHistory::Step, None) => {}
+            (PressureHistory::Step | PressureHistory::Table, None) => {}
+            (PressureHistory::Table, Some(_)) => {
+                return Err(src.error(
+                    &qp.key("ramp_time"),
+                    "ramp_time is given but history = \"table\"",
+                    "remove ramp_time (the table gives the history)",
+                ));
+            }
+        }
+        match (q.history, &q.table) {
+            (PressureHistory::Table, None) => {
+                return Err(src.error(
+                    &qp,
+                    "history = \"table\" needs table",
+                    "add table = [[0.0, 0.0], [1e-4, 1.0]] (time in s, factor on value)",
+                ));
+            }
+            (PressureHistory::Table, Some(t)) => {
+                let bad = t.is_empty()
+                    || t.iter().any(|p| !p[0].is_finite() || !p[1].is_finite())
+                    || t.windows(2).any(|w| w[1][0] <= w[0][0]);
+                if bad {
+                    return Err(src.error(
+                        &qp.key("table"),
+                        "the table needs at least one point, finite values and increasing times",
+                        "write table = [[t0, f0], [t1, f1], ...] with t0 < t1 < ...",
+                    ));
+                }
+            }
+            (_, Some(_)) => {
+                return Err(src.error(
+                    &qp.key("table"),
+                    "table is given but history is not \"table\"",
+                    "write history = \"table\" or remove table",
+                ));
+            }
+            (_, None) => {}
         }
     }
     Ok(())

@@ -11,7 +11,7 @@ use super::mesh::RectangleGrid;
 use super::point::{DamagedPoint, DamagedState, ElasticPoint, PlasticPoint, PointModel};
 use crate::material::{DamageState, Elastic, Lemaitre, PointState, VonMises};
 use crate::output::vtk::{Field, FieldData, QuadMesh, write_unstructured};
-use crate::scene::schema::{PressureHistory, PressureLoad, Probe, ShellBoundary};
+use crate::scene::schema::{PressureLoad, Probe, ShellBoundary};
 use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
 
 /// Safety factor on the element step (the LS-DYNA default TSSFAC).
@@ -425,20 +425,7 @@ impl ShellPart {
     }
 
     fn pressure_now(&self) -> f64 {
-        match &self.pressure {
-            None => 0.0,
-            Some(p) => match p.history {
-                PressureHistory::Step => p.value,
-                PressureHistory::Ramp => {
-                    let t = p.ramp_time.unwrap_or(0.0);
-                    if t > 0.0 {
-                        p.value * (self.time / t).min(1.0)
-                    } else {
-                        p.value
-                    }
-                }
-            },
-        }
+        self.pressure.as_ref().map_or(0.0, |p| p.at(self.time))
     }
 
     /// Element stresses, internal and external nodal forces at the current state.

@@ -1205,3 +1205,40 @@ fn checkpoint_restores_plastic_and_damage_histories() {
         }
     }
 }
+
+/// A tabulated pressure history that traces the ramp gives the ramp's response, and a table
+/// with times out of order is refused at its key.
+#[test]
+fn pressure_table_history() {
+    let out = common::tempdir();
+    let mut ramp = common::build_file(
+        "inputs/plate_pressure_elastic.toml",
+        &["output.vtk=false", "run.end_time=4e-4"],
+        out.path(),
+    );
+    ramp.run().unwrap();
+    let table = "part[0].pressure={ value = 4.0e4, history = \"table\", table = [[0.0, 0.0], [2.83e-4, 1.0]] }";
+    let mut tab = common::build_file(
+        "inputs/plate_pressure_elastic.toml",
+        &["output.vtk=false", "run.end_time=4e-4", table],
+        &out.path().join("t"),
+    );
+    tab.run().unwrap();
+    let (a, b) = (
+        common::probe(&ramp, "centre.z"),
+        common::probe(&tab, "centre.z"),
+    );
+    let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 0.0);
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-9 * scale, "{x} vs {y}");
+    }
+    let bad = "part[0].pressure={ value = 4.0e4, history = \"table\", table = [[1e-4, 1.0], [0.0, 0.0]] }";
+    let text =
+        std::fs::read_to_string(common::root().join("inputs/plate_pressure_elastic.toml")).unwrap();
+    let err = rupture::scene::parse("plate.toml", &text, &[bad.to_string()]).unwrap_err();
+    assert!(
+        err.to_string().contains("pressure.table") && err.to_string().contains("increasing"),
+        "{err}"
+    );
+}
