@@ -35,6 +35,10 @@ enum Command {
         /// Continue from a checkpoint written by an earlier run of the same scene.
         #[arg(long)]
         restart: Option<PathBuf>,
+        /// With --restart: continue although the scene's physics (materials, parts,
+        /// resolution, ...) differs from the checkpoint's; the differences are listed.
+        #[arg(long, requires = "restart")]
+        allow_physics_change: bool,
         /// No progress output.
         #[arg(long, short)]
         quiet: bool,
@@ -118,6 +122,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    quiet_on_closed_stdout();
     let cli = Cli::parse();
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
@@ -128,11 +133,21 @@ fn main() -> ExitCode {
     }
 }
 
+/// `rupture info | head -1` ends quietly when the reader leaves: the default action of
+/// SIGPIPE, as for every Unix filter, instead of a panic in `println!` (Rust ignores SIGPIPE).
+fn quiet_on_closed_stdout() {
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn pool(threads: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .context("starting the worker threads")
+        .with_context(|| format!("starting {threads} worker threads (run.threads)"))
 }
 
 fn dispatch(cmd: Command) -> Result<()> {
@@ -142,20 +157,35 @@ fn dispatch(cmd: Command) -> Result<()> {
             out,
             set,
             restart,
+            allow_physics_change,
             quiet,
         } => {
             let scene = scene::load(&path, &set)?;
+            // Before anything is built: the process itself is part of the estimate.
+            let estimate = scene::budget::estimate(&scene);
             let out_dir = out.unwrap_or_else(|| scene::default_out_dir(&scene));
             let pool = pool(scene.run.threads)?;
-            pool.install(|| run(&scene, out_dir, restart, !quiet))
+            pool.install(|| {
+                run(
+                    &scene,
+                    &estimate,
+                    out_dir,
+                    restart,
+                    allow_physics_change,
+                    !quiet,
+                )
+            })
         }
         Command::Check { scene: path, set } => {
             let scene = scene::load(&path, &set)?;
-            let mut sim = scene::build(&scene, PathBuf::from("unused"));
+            let estimate = scene::budget::estimate(&scene);
+            // `check` writes nothing: no output folder, no failure files.
+            let mut sim = scene::build(&scene, std::env::temp_dir().join("rupture-check"));
+            sim.write_files = false;
             let pool = pool(scene.run.threads)?;
             pool.install(|| -> Result<()> {
                 sim.initialise()?;
-                print_plan(&scene, &sim);
+                print_plan(&scene, &estimate, &sim);
                 Ok(())
             })?;
             println!("scene is valid: {}", path.display());
@@ -243,12 +273,20 @@ fn dispatch(cmd: Command) -> Result<()> {
                 }
                 return Ok(());
             }
+            let mut failed = 0;
             if !collect {
-                let (ran, failed) = scan.run(true)?;
+                let (ran, f) = scan.run(true)?;
+                failed = f;
                 eprintln!("scan: ran {ran} point(s), {failed} failed");
             }
             print!("{}", scan.collect()?);
             println!("written: {}", scan.out.join("results.csv").display());
+            if failed > 0 {
+                bail!(
+                    "{failed} point(s) failed: see point_NNNN/failed and point.log in {}",
+                    scan.out.display()
+                );
+            }
             Ok(())
         }
         Command::Bench {
@@ -318,7 +356,7 @@ fn case_convergence(
     Ok(())
 }
 
-fn print_plan(scene: &scene::Scene, sim: &Simulation) {
+fn print_plan(scene: &scene::Scene, estimate: &scene::budget::Estimate, sim: &Simulation) {
     println!("scene {} ({}-D)", scene.file, scene.run.dimension);
     println!("parts and interactions built:");
     for p in &sim.parts {
@@ -358,8 +396,9 @@ fn print_plan(scene: &scene::Scene, sim: &Simulation) {
         scene.run.cfl, scene.run.end_time
     );
     println!(
-        "memory: about {:.1} MiB; work: about {:.3e} particle-steps",
-        sim.memory_bytes() as f64 / (1024.0 * 1024.0),
+        "memory: about {:.1} MiB at peak (state {:.1} MiB); work: about {:.3e} particle-steps",
+        estimate.total() / MIB,
+        sim.memory_bytes() as f64 / MIB,
         steps * sim.item_count() as f64
     );
     println!(
@@ -370,14 +409,19 @@ fn print_plan(scene: &scene::Scene, sim: &Simulation) {
     );
 }
 
+const MIB: f64 = 1024.0 * 1024.0;
+
 fn run(
     scene: &scene::Scene,
+    estimate: &scene::budget::Estimate,
     out_dir: PathBuf,
     restart: Option<PathBuf>,
+    allow_physics_change: bool,
     progress: bool,
 ) -> Result<()> {
     let mut sim = scene::build(scene, out_dir.clone());
     sim.progress = progress;
+    sim.allow_physics_change = allow_physics_change;
     let flag = sim.interrupt.clone();
     // A second Ctrl-C while the checkpoint is written still ends the process.
     let _ = ctrlc::set_handler(move || {
@@ -392,7 +436,7 @@ fn run(
         sim.initialise()?;
     }
     if progress {
-        print_plan(scene, &sim);
+        print_plan(scene, estimate, &sim);
         println!("output: {}", out_dir.display());
     }
     match sim.run() {
@@ -418,6 +462,9 @@ fn run(
                 "output: {}/frames.pvd (open in ParaView), probes.csv, globals.csv",
                 out_dir.display()
             );
+            if let Some(peak) = scene::budget::peak_bytes() {
+                println!("peak memory: {:.1} MiB", peak / MIB);
+            }
             Ok(())
         }
         Err(e) => Err(e.into()),

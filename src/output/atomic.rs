@@ -14,6 +14,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Missing parent directories are created.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     write_atomic_with(path, "", |tmp| fs::write(tmp, bytes))
+        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))
 }
 
 /// Lets `write` produce the file at a temporary path (ending in `suffix`, for writers that pick
@@ -31,6 +32,37 @@ where
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Removes the temp files in `dir` left by processes that no longer run (a killed run);
+/// returns how many. Files of running processes are kept: they may still be renamed. Without
+/// /proc (not Linux) nothing is removed.
+pub fn remove_stale_temp_files(dir: &Path) -> io::Result<usize> {
+    if !Path::new("/proc/self").exists() {
+        return Ok(0);
+    }
+    let mut removed = 0;
+    for entry in fs::read_dir(dir)? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name
+            .strip_prefix('.')
+            .and_then(|n| n.split_once(".tmp-"))
+            .map(|(_, r)| r)
+        else {
+            continue;
+        };
+        let Some(pid) = rest.split('-').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        if pid != std::process::id()
+            && !Path::new(&format!("/proc/{pid}")).exists()
+            && fs::remove_file(entry.path()).is_ok()
+        {
+            removed += 1;
+        }
+    }
+    Ok(removed)
 }
 
 /// `.NAME.tmp-PID-N[suffix]` next to `path`; the counter keeps threads of one process apart.

@@ -10,7 +10,7 @@ pub mod plot;
 pub mod pvd;
 pub mod vtk;
 
-pub use atomic::{write_atomic, write_atomic_with};
+pub use atomic::{remove_stale_temp_files, write_atomic, write_atomic_with};
 pub use csv::{CsvSeries, RowLengthError, read_csv};
 pub use plot::{PlotSpec, Series, SeriesStyle, plot_png};
 pub use pvd::{PvdCollection, PvdEntry};

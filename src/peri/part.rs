@@ -478,7 +478,7 @@ impl Part for PeriPart {
     fn memory_bytes(&self) -> usize {
         let n = self.membrane.len();
         let bonds = self.membrane.body.families.bond_count();
-        n * (7 * 24 + 4 * 8 + 4) + bonds * (4 + 8 + 8 + 2) + self.membrane.tris.len() * 38
+        state_bytes(n as f64, bonds as f64, self.membrane.tris.len() as f64) as usize
     }
 
     fn init(&mut self, _timers: &mut Timers) -> Result<(), Failure> {
@@ -754,4 +754,10 @@ pub fn lattice_sites(s: &PeriSpec) -> Vec<[f64; 3]> {
     } else {
         Vec::new()
     }
+}
+
+/// The state of a PD part of `particles` particles, `bonds` bonds and `tris` contact facets,
+/// as [`Part::memory_bytes`] counts it.
+pub fn state_bytes(particles: f64, bonds: f64, tris: f64) -> f64 {
+    particles * (7.0 * 24.0 + 4.0 * 8.0 + 4.0) + bonds * (4.0 + 8.0 + 8.0 + 2.0) + tris * 38.0
 }

@@ -3,8 +3,11 @@
 //!
 //! A scan file names a scene, the axes (a scene key and its values each) and the results to
 //! take from every point's probes.csv and globals.csv. Each point runs in its own folder
-//! `point_NNNN/`; a `done` file marks it finished (never recomputed), a `failed` file keeps the
-//! error of a point that crashed (retried on the next run; the scan goes on meanwhile). For
+//! `point_NNNN/`, in its own `rupture run` process (a panic or an abort there takes only that
+//! point down); a `done` file marks it finished (never recomputed), a `failed` file keeps the
+//! error of a point that failed or crashed (retried on the next run; the scan goes on
+//! meanwhile), `point.log` what the process printed. `results.csv` is rewritten after every
+//! point. For
 //! clusters, `--emit-jobs` prints one `rupture run` command per point and `--collect` tabulates
 //! whatever the jobs left behind.
 
@@ -119,6 +122,27 @@ pub struct Scan {
     pub out: PathBuf,
     /// Per point, the `--set` overrides of its axis values (axis order).
     pub points: Vec<Vec<String>>,
+    /// The `rupture` executable each point runs in.
+    pub exe: PathBuf,
+}
+
+/// This program when it is `rupture`; else (a test or a tool linking the library) the
+/// `rupture` beside it or one folder up (cargo's layout), else `rupture` on the PATH.
+fn default_exe() -> PathBuf {
+    let me = std::env::current_exe().ok();
+    if let Some(me) = &me {
+        if me.file_stem().is_some_and(|s| s == "rupture") {
+            return me.clone();
+        }
+        let name = format!("rupture{}", std::env::consts::EXE_SUFFIX);
+        for dir in me.ancestors().skip(1).take(2) {
+            let candidate = dir.join(&name);
+            if candidate.is_file() {
+                return candidate;
+            }
+        }
+    }
+    PathBuf::from("rupture")
 }
 
 /// What became of one point.
@@ -182,6 +206,7 @@ impl Scan {
             scene_path,
             out,
             points,
+            exe: default_exe(),
         };
         // Every point must be a valid scene before anything runs.
         for (i, _) in scan.points.iter().enumerate() {
@@ -246,6 +271,7 @@ impl Scan {
         let threads = (rayon::current_num_threads() / self.file.parallel).max(1);
         let next = std::sync::atomic::AtomicUsize::new(0);
         let failed = std::sync::atomic::AtomicUsize::new(0);
+        let tabulating = std::sync::Mutex::new(());
         std::thread::scope(|s| {
             for _ in 0..self.file.parallel.min(todo.len()) {
                 s.spawn(|| {
@@ -259,6 +285,11 @@ impl Scan {
                                 &self.point_dir(i).join("failed"),
                                 format!("{e:#}").as_bytes(),
                             );
+                        }
+                        // The table so far, for a look while the scan runs (errors are
+                        // reported by the final collect).
+                        if let Ok(_one_at_a_time) = tabulating.lock() {
+                            let _ = self.collect();
                         }
                         if verbose {
                             match outcome {
@@ -279,21 +310,39 @@ impl Scan {
         Ok((todo.len(), failed.into_inner()))
     }
 
+    /// Runs point `i` in a child `rupture run` process; its error (or the signal that ended
+    /// it) is the point's failure.
     fn run_point(&self, i: usize, threads: usize) -> Result<f64> {
         let dir = self.point_dir(i);
-        std::fs::create_dir_all(&dir)?;
+        std::fs::create_dir_all(&dir).with_context(|| format!("{}", dir.display()))?;
         let _ = std::fs::remove_file(dir.join("failed"));
-        let sc = scene::load(&self.scene_path, &self.overrides(i))?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()?;
+        let mut cmd = std::process::Command::new(&self.exe);
+        cmd.arg("run")
+            .arg(&self.scene_path)
+            .arg("-q")
+            .arg("--out")
+            .arg(&dir);
+        for s in self.overrides(i) {
+            cmd.arg("--set").arg(s);
+        }
+        // A scene without run.threads takes its share of the cores from rayon's variable.
+        cmd.env("RAYON_NUM_THREADS", threads.to_string());
         let started = Instant::now();
-        pool.install(|| -> Result<()> {
-            let mut sim = scene::build(&sc, dir.clone());
-            sim.run()?;
-            Ok(())
-        })?;
+        let out = cmd
+            .output()
+            .with_context(|| format!("starting {}", self.exe.display()))?;
         let secs = started.elapsed().as_secs_f64();
+        let mut log = out.stdout.clone();
+        log.extend_from_slice(&out.stderr);
+        let _ = write_atomic(&dir.join("point.log"), &log);
+        if !out.status.success() {
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            let error: String = match stderr.find("error: ") {
+                Some(k) => stderr[k + "error: ".len()..].trim().to_string(),
+                None => stderr.trim().lines().last().unwrap_or("").to_string(),
+            };
+            bail!("{}", exit_reason(out.status, &error));
+        }
         write_atomic(
             &dir.join("done"),
             format!("{}\nwall_seconds = {secs}\n", self.overrides(i).join("\n")).as_bytes(),
@@ -585,5 +634,27 @@ fn shell_quote(s: &str) -> String {
         s.to_string()
     } else {
         format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+/// Why a point's process ended badly: its error message, or the signal that killed it.
+fn exit_reason(status: std::process::ExitStatus, error: &str) -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt as _;
+        if let Some(sig) = status.signal() {
+            let what = match sig {
+                6 => "aborted (SIGABRT: e.g. a failed memory allocation)",
+                9 => "killed (SIGKILL: e.g. by the out-of-memory killer)",
+                11 => "crashed (SIGSEGV)",
+                _ => "killed by a signal",
+            };
+            return format!("the point's process was {what}, signal {sig}; {error}");
+        }
+    }
+    if error.is_empty() {
+        format!("the point's process ended with {status}")
+    } else {
+        error.to_string()
     }
 }

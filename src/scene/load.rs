@@ -60,12 +60,29 @@ impl Source<'_> {
         message: impl Into<String>,
         fix: impl Into<String>,
     ) -> SceneError {
+        self.error_related(path, &[], message, fix)
+    }
+
+    /// An error located at `path` about a value that other keys decide as well (a particle
+    /// count set by a box and the spacing): a `--set` of any of them is named.
+    pub fn error_related(
+        &self,
+        path: &KeyPath,
+        related: &[KeyPath],
+        message: impl Into<String>,
+        fix: impl Into<String>,
+    ) -> SceneError {
         let (line, col) = keypath::locate(self.text, path).unwrap_or((1, 1));
+        // The key itself, or a table above or below the key the override set (an unknown
+        // table named by `--set runn.end_time=1` is reported at `runn`).
+        let about = |key: &KeyPath, p: &KeyPath| {
+            key.0.starts_with(&p.0) || (!key.0.is_empty() && p.0.starts_with(&key.0))
+        };
         let from_override = self
             .overrides
             .iter()
             .rev()
-            .find(|(p, _)| path.0.starts_with(&p.0))
+            .find(|(p, _)| std::iter::once(path).chain(related).any(|k| about(k, p)))
             .map(|(_, spec)| spec.clone());
         SceneError {
             file: self.file.to_string(),
@@ -82,7 +99,7 @@ impl Source<'_> {
 /// Reads and validates a scene file, applying `--set key=value` overrides first.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+    let bytes = std::fs::read(path).map_err(|e| SceneError {
         file: file.clone(),
         line: 0,
         col: 0,
@@ -90,6 +107,21 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
         message: format!("cannot read the scene: {e}"),
         fix: "give the path of an existing scene file, e.g. inputs/dam_break_2d.toml".into(),
         from_override: None,
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let ok = e.utf8_error().valid_up_to();
+        // The valid prefix locates the first bad byte.
+        let prefix = std::str::from_utf8(&e.as_bytes()[..ok]).unwrap_or("");
+        let (line, col) = line_col(prefix, ok);
+        SceneError {
+            file: file.clone(),
+            line,
+            col,
+            path: None,
+            message: format!("byte {ok} is not UTF-8 text"),
+            fix: "save the scene as UTF-8 (plain ASCII is fine)".into(),
+            from_override: None,
+        }
     })?;
     parse(&file, &text, overrides)
 }
@@ -131,7 +163,10 @@ pub fn parse(file: &str, text: &str, overrides: &[String]) -> Result<Scene, Scen
         overrides::apply(&mut root, &path, value).map_err(bad)?;
         src.overrides.push((path, spec.clone()));
     }
-    let scene = from_table(&src, root)?;
+    finite_numbers(&src, &KeyPath::default(), &root)?;
+    let physics = physics_keys(&root);
+    let mut scene = from_table(&src, root)?;
+    scene.physics = physics;
     validate::validate(&src, &scene)?;
     Ok(scene)
 }
@@ -143,6 +178,75 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, col)
+}
+
+/// Keys that steer the run but not its physics: a restart may change them freely.
+const RUN_CONTROL: &[&str] = &[
+    "run.end_time",
+    "run.output_interval",
+    "run.probe_interval",
+    "run.checkpoint_interval",
+    "run.threads",
+    "run.max_memory",
+    "run.min_dt",
+    "output",
+    "probe",
+    "reference",
+];
+
+/// The physics of a scene (after overrides) as sorted `(key path, value)` pairs: every leaf
+/// key except the run-control ones. Two scenes with the same pairs build the same model.
+pub fn physics_keys(root: &toml::Table) -> Vec<(String, String)> {
+    fn walk(path: &KeyPath, v: &toml::Value, out: &mut Vec<(String, String)>) {
+        let key = path.to_string();
+        if RUN_CONTROL.iter().any(|c| {
+            key == *c || key.starts_with(&format!("{c}.")) || key.starts_with(&format!("{c}["))
+        }) {
+            return;
+        }
+        match v {
+            toml::Value::Table(t) => {
+                for (k, x) in t {
+                    walk(&path.key(k), x, out);
+                }
+            }
+            toml::Value::Array(a) if a.iter().any(|x| x.is_table()) => {
+                for (i, x) in a.iter().enumerate() {
+                    walk(&path.index(i), x, out);
+                }
+            }
+            _ => out.push((key, v.to_string())),
+        }
+    }
+    let mut out = Vec::new();
+    walk(
+        &KeyPath::default(),
+        &toml::Value::Table(root.clone()),
+        &mut out,
+    );
+    out.sort();
+    out
+}
+
+/// No scene quantity is infinite or NaN (TOML allows `inf` and `nan`): refused wherever
+/// they appear, before any model sees them.
+fn finite_numbers(src: &Source, path: &KeyPath, t: &toml::Table) -> Result<(), SceneError> {
+    fn walk(src: &Source, path: &KeyPath, v: &toml::Value) -> Result<(), SceneError> {
+        match v {
+            toml::Value::Float(x) if !x.is_finite() => Err(src.error(
+                path,
+                format!("{x} is not a finite number"),
+                "give a finite value (README.md gives each key's range and unit)",
+            )),
+            toml::Value::Table(t) => finite_numbers(src, path, t),
+            toml::Value::Array(a) => a
+                .iter()
+                .enumerate()
+                .try_for_each(|(i, x)| walk(src, &path.index(i), x)),
+            _ => Ok(()),
+        }
+    }
+    t.iter().try_for_each(|(k, v)| walk(src, &path.key(k), v))
 }
 
 const TOP_KEYS: &[&str] = &[
@@ -275,6 +379,7 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         probes,
         references,
         output,
+        physics: Vec::new(),
     })
 }
 

@@ -1,5 +1,6 @@
 //! The input: a typed TOML scene, validated with file:line:col errors, `--set` overrides.
 
+pub mod budget;
 pub mod keypath;
 pub mod load;
 pub mod overrides;

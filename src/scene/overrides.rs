@@ -35,6 +35,12 @@ pub fn parse_override(spec: &str) -> Result<(KeyPath, Value), String> {
         Ok(mut doc) if doc.len() == 1 && doc.contains_key("x") => {
             Ok((path, doc.remove("x").expect("checked above")))
         }
+        // Rust reads `1e999` as inf, TOML refuses it: a number, but out of range.
+        Err(_) if rhs.parse::<f64>().is_ok_and(|x| !x.is_finite()) && !rhs.contains(['i', 'n']) => {
+            Err(format!(
+                "invalid override `{spec}`: `{rhs}` is out of the range of a 64-bit number (±1.8e308)"
+            ))
+        }
         Err(e) if rhs.starts_with(TOML_ONLY_START) => Err(format!(
             "invalid override `{spec}`: `{rhs}` is not a valid TOML value: {}",
             e.message()

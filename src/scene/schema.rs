@@ -37,6 +37,9 @@ pub struct Run {
     /// A step below this stops the run as collapsed [s]; default: 1e-6 × the initial step.
     #[serde(default)]
     pub min_dt: Option<f64>,
+    /// Most memory the run may use [bytes]; default: the memory the machine has available.
+    #[serde(default)]
+    pub max_memory: Option<f64>,
 }
 
 fn default_cfl() -> f64 {
@@ -1051,6 +1054,9 @@ pub struct Scene {
     pub probes: Vec<Probe>,
     pub references: Vec<Reference>,
     pub output: Output,
+    /// Every physics key of the scene as `(key path, value)`, sorted: the fingerprint
+    /// checkpoints carry (see [`crate::scene::load::physics_keys`]).
+    pub physics: Vec<(String, String)>,
 }
 
 impl Scene {

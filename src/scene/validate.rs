@@ -31,12 +31,22 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
         s.run.output_interval,
         "the time between frames in s",
     )?;
+    interval(src, &run.key("output_interval"), s.run.output_interval, s)?;
     if let Some(p) = s.run.probe_interval {
         positive(
             src,
             &run.key("probe_interval"),
             p,
             "the time between probe rows in s",
+        )?;
+        interval(src, &run.key("probe_interval"), p, s)?;
+    } else {
+        // The default probe interval is a tenth of the frame interval.
+        interval(
+            src,
+            &run.key("output_interval"),
+            s.run.output_interval / 10.0,
+            s,
         )?;
     }
     if let Some(c) = s.run.checkpoint_interval {
@@ -46,6 +56,29 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
             c,
             "the time between checkpoints in s",
         )?;
+        interval(src, &run.key("checkpoint_interval"), c, s)?;
+    }
+    if s.run.threads > THREADS_MAX {
+        return Err(src.error(
+            &run.key("threads"),
+            format!("threads = {} is more than {THREADS_MAX}", s.run.threads),
+            "use threads = 0 (every core) or the number of cores to use",
+        ));
+    }
+    if let Some(m) = s.run.max_memory {
+        positive(
+            src,
+            &run.key("max_memory"),
+            m,
+            "the most memory the run may use in bytes, e.g. max_memory = 8e9, or remove it",
+        )?;
+    }
+    if s.parts.is_empty() {
+        return Err(src.error(
+            &root,
+            "the scene has no part: nothing to simulate",
+            "add at least one [[part]] (README.md lists the kinds: sph, walls, shell, peri)",
+        ));
     }
     if let Some(m) = s.run.min_dt {
         positive(
@@ -287,8 +320,9 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     vector(src, &p.key("velocity"), v, dim)?;
                 }
                 if sp.hydrostatic && !gravity_acts_on(s, &sp.name) {
-                    return Err(src.error(
+                    return Err(src.error_related(
                         &p.key("hydrostatic"),
+                        &[root.key("interaction")],
                         "hydrostatic = true but no gravity acts on this part",
                         "add [[interaction]] kind = \"gravity\", or remove hydrostatic",
                     ));
@@ -317,6 +351,13 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                             "list faces of the scene's dimension",
                         ));
                     }
+                }
+                if w.layers > WALL_LAYERS_MAX {
+                    return Err(src.error(
+                        &p.key("layers"),
+                        format!("layers = {} is more than {WALL_LAYERS_MAX}", w.layers),
+                        "use the fewest layers that fill the kernel support (3 for h = 1.3 dx)",
+                    ));
                 }
                 if let Some(sph) = &s.sph {
                     let need = (2.0 * sph.smoothing_ratio).ceil() as usize;
@@ -349,6 +390,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
 
     for (i, it) in s.interactions.iter().enumerate() {
         let p = root.key("interaction").index(i);
+        duplicate_interaction(src, s, i, &p)?;
         match it {
             Interaction::Gravity(g) => {
                 vector(src, &p.key("acceleration"), &g.acceleration, dim)?;
@@ -400,6 +442,16 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                         &p,
                         "contact with a shell needs a 3-D scene",
                         "set run.dimension = 3",
+                    ));
+                }
+                if c.iterations > CONTACT_ITERATIONS_MAX {
+                    return Err(src.error(
+                        &p.key("iterations"),
+                        format!(
+                            "iterations = {} is more than {CONTACT_ITERATIONS_MAX}",
+                            c.iterations
+                        ),
+                        "use iterations = 20",
                     ));
                 }
                 if c.iterations == 0 {
@@ -486,6 +538,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
         }
     }
 
+    super::budget::guard(src, s)?;
     for (i, r) in s.references.iter().enumerate() {
         let p = root.key("reference").index(i);
         if r.time.is_empty() || r.time.len() != r.value.len() {
@@ -566,6 +619,8 @@ fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<()
         "the shell thickness in m, e.g. thickness = 1.0e-3",
     )?;
     shell_mesh(src, s, &p.key("mesh"), sh)?;
+    // Node sets are checked on the mesh itself: its size first.
+    super::budget::guard_part(src, s, &super::budget::shell_demand(s, p, sh))?;
     shell_node_sets(src, s, p, sh)?;
     if !(1..=SHELL_LAYERS_MAX).contains(&sh.layers) {
         return Err(src.error(
@@ -902,14 +957,82 @@ fn shell_named(src: &Source, s: &Scene, path: &KeyPath, name: &str) -> Result<()
     }
 }
 
+/// Whether a gravity of nonzero acceleration acts on the part.
 fn gravity_acts_on(s: &Scene, part: &str) -> bool {
     s.interactions.iter().any(|i| match i {
-        Interaction::Gravity(g) => g
-            .parts
-            .as_ref()
-            .is_none_or(|ps| ps.iter().any(|p| p == part)),
+        Interaction::Gravity(g) => {
+            g.acceleration.iter().any(|&a| a != 0.0)
+                && g.parts
+                    .as_ref()
+                    .is_none_or(|ps| ps.iter().any(|p| p == part))
+        }
         Interaction::Contact(_) => false,
     })
+}
+
+/// Most worker threads a scene may ask for.
+pub const THREADS_MAX: usize = 1024;
+/// Most wall layers of a walls part (the kernel support needs at most 6).
+pub const WALL_LAYERS_MAX: usize = 16;
+/// Most contact sweeps per step.
+pub const CONTACT_ITERATIONS_MAX: usize = 10_000;
+/// Most events (frames, probe rows, checkpoints) one schedule may ask for over the run: the
+/// floor on intervals relative to the end time, which also keeps `t + interval > t`.
+pub const SCHEDULE_EVENTS_MAX: f64 = 1e8;
+
+fn interval(src: &Source, path: &KeyPath, iv: f64, s: &Scene) -> Result<(), SceneError> {
+    let events = s.run.end_time / iv;
+    if events.is_finite() && events <= SCHEDULE_EVENTS_MAX {
+        return Ok(());
+    }
+    Err(src.error(
+        path,
+        format!(
+            "an interval of {iv:e} s asks for {events:.3e} events up to end_time = {} s, more than {SCHEDULE_EVENTS_MAX:e}",
+            s.run.end_time
+        ),
+        format!(
+            "use an interval of at least end_time / {SCHEDULE_EVENTS_MAX:e} = {:e} s",
+            s.run.end_time / SCHEDULE_EVENTS_MAX
+        ),
+    ))
+}
+
+/// A second gravity on a part (the accelerations would add up) or a second contact between
+/// the same two parts (impulses applied twice).
+fn duplicate_interaction(src: &Source, s: &Scene, i: usize, p: &KeyPath) -> Result<(), SceneError> {
+    let acts_on = |g: &Gravity, name: &str| {
+        g.parts
+            .as_ref()
+            .is_none_or(|ps| ps.iter().any(|x| x == name))
+    };
+    for earlier in &s.interactions[..i] {
+        match (earlier, &s.interactions[i]) {
+            (Interaction::Gravity(a), Interaction::Gravity(b)) => {
+                if let Some(part) = s
+                    .parts
+                    .iter()
+                    .map(|x| x.name())
+                    .find(|n| acts_on(a, n) && acts_on(b, n))
+                {
+                    return Err(src.error(
+                        p,
+                        format!("a second gravity acts on part `{part}`"),
+                        "give one gravity per part (list the parts with `parts = [...]`), or remove this one",
+                    ));
+                }
+            }
+            (Interaction::Contact(a), Interaction::Contact(b)) if a.between == b.between => {
+                return Err(src.error(
+                    &p.key("between"),
+                    format!("a second contact between {:?}", b.between),
+                    "give each pair of parts one contact, or remove this one",
+                ));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
@@ -1204,6 +1327,8 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
     if let Some(q) = &pp.pressure {
         pressure_load(src, &p.key("pressure"), q)?;
     }
+    // Particle sets are checked on the lattice itself: its size first.
+    super::budget::guard_part(src, s, &super::budget::peri_demand(p, pp))?;
     let sites = crate::peri::part::lattice_sites(pp);
     let set = |path: KeyPath, b: &BoxSpec| {
         boxed(src, &path, b, 3)?;

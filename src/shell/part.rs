@@ -1053,10 +1053,9 @@ impl Part for ShellPart {
     fn memory_bytes(&self) -> usize {
         let nn = self.x.len();
         let ne = self.quads.len();
-        nn * (std::mem::size_of::<V3>() * 5 + 48 + 16 + 6 + 16)
-            + ne * (16 + 40 + 64)
+        nn * NODE_BYTES
+            + ne * QUAD_BYTES
             + self.stress.len() * 40
-            + ne * (8 + 1 + 8)
             + match &self.points {
                 Points::Elastic(_) => 0,
                 Points::Plastic(_, s) => s.len() * std::mem::size_of::<PointState>(),
@@ -1357,4 +1356,17 @@ impl Part for ShellPart {
         }
         Ok(())
     }
+}
+
+/// Bytes per node (positions, velocities, forces, masses, rotations, flags) and per quad
+/// (connectivity, element frame, step and erosion state) of a shell part.
+const NODE_BYTES: usize = std::mem::size_of::<V3>() * 5 + 48 + 16 + 6 + 16;
+const QUAD_BYTES: usize = 16 + 40 + 64 + 8 + 1 + 8;
+
+/// The state of a shell of `nodes` nodes, `quads` quads and `points` stress points (upper
+/// bound: every point with a damage state), as [`Part::memory_bytes`] counts it.
+pub fn state_bytes(nodes: f64, quads: f64, points: f64) -> f64 {
+    nodes * NODE_BYTES as f64
+        + quads * QUAD_BYTES as f64
+        + points * (40 + std::mem::size_of::<DamagedState>()) as f64
 }

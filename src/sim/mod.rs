@@ -30,10 +30,48 @@ pub enum RunError {
         step: u64,
         checkpoint: PathBuf,
     },
+    #[error(
+        "interrupted at t = {time:e} s (step {step}), but the checkpoint could not be written: {message}"
+    )]
+    CheckpointFailed {
+        time: f64,
+        step: u64,
+        message: String,
+    },
+    /// The error names its path; it is not kept as a source so that it is printed once.
     #[error("output: {0}")]
-    Io(#[from] std::io::Error),
+    Io(std::io::Error),
     #[error("restart: {0}")]
     Restart(String),
+}
+
+impl From<std::io::Error> for RunError {
+    fn from(e: std::io::Error) -> Self {
+        RunError::Io(e)
+    }
+}
+
+/// Most steps a run may take: beyond, the end time is out of reach of the stable step (or a
+/// typo), and a run that long is better split and restarted.
+pub const STEPS_MAX: f64 = 1e9;
+
+/// Moves a due time past `t` by whole intervals. Normally a step or two; a jump when the
+/// schedule is far behind, so that a small interval never spins.
+fn advance_due(next: &mut f64, t: f64, iv: f64) {
+    let behind = (t - *next) / iv;
+    if behind > 16.0 {
+        *next += (behind.floor() - 1.0) * iv;
+    }
+    while *next <= t {
+        let moved = *next + iv;
+        if moved <= *next {
+            // The interval is below the resolution of the time: validation keeps intervals
+            // above end_time × 1e-8, so this only guards against a hang.
+            *next = t + iv.max(t.abs() * f64::EPSILON);
+            break;
+        }
+        *next = moved;
+    }
 }
 
 /// What a finished run reports.
@@ -65,13 +103,48 @@ struct Clock {
 #[derive(Serialize, Deserialize)]
 struct Checkpoint {
     format: u32,
+    /// The physics keys of the scene that wrote it (see [`crate::scene::load::physics_keys`]).
+    physics: Vec<(String, String)>,
     clock: Clock,
     probe_rows: Vec<Vec<f64>>,
     global_rows: Vec<Vec<f64>>,
     parts: Vec<(String, Vec<u8>)>,
 }
 
-const CHECKPOINT_FORMAT: u32 = 1;
+const CHECKPOINT_FORMAT: u32 = 2;
+
+/// A checkpoint file: this tag, the postcard encoding of [`Checkpoint`], then the FNV-1a
+/// 64-bit hash of the encoding (little-endian). FNV-1a maps every one-byte change to another
+/// hash (each step is a bijection of the state), so a flipped byte is always seen.
+const CHECKPOINT_TAG: &[u8; 8] = b"RUPTCKPT";
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Differences between the physics of a checkpoint and of the scene, one line each.
+fn physics_changes(was: &[(String, String)], now: &[(String, String)]) -> Vec<String> {
+    let find = |list: &[(String, String)], k: &str| {
+        list.iter()
+            .find(|(key, _)| key == k)
+            .map(|(_, v)| v.clone())
+    };
+    let mut keys: Vec<&String> = was.iter().chain(now).map(|(k, _)| k).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .filter_map(|k| match (find(was, k), find(now, k)) {
+            (a, b) if a == b => None,
+            (a, b) => Some(format!(
+                "{k}: {} in the checkpoint, {} in the scene",
+                a.unwrap_or_else(|| "absent".into()),
+                b.unwrap_or_else(|| "absent".into())
+            )),
+        })
+        .collect()
+}
 
 pub struct Simulation {
     pub parts: Vec<Box<dyn Part>>,
@@ -81,6 +154,10 @@ pub struct Simulation {
     pub output_interval: f64,
     pub probe_interval: f64,
     pub checkpoint_interval: Option<f64>,
+    /// The scene's physics keys, written into checkpoints and compared on restart.
+    pub physics: Vec<(String, String)>,
+    /// Restart from a checkpoint whose physics differs (listed on stderr) instead of refusing.
+    pub allow_physics_change: bool,
     min_dt_given: bool,
     pub write_vtk: bool,
     pub out_dir: PathBuf,
@@ -88,6 +165,9 @@ pub struct Simulation {
     pub progress: bool,
     /// Set (e.g. by Ctrl-C) to stop after the current step with a checkpoint.
     pub interrupt: Arc<AtomicBool>,
+    /// Whether a failure writes its state files (false for `rupture check`, which writes
+    /// nothing).
+    pub write_files: bool,
     clock: Clock,
     initialised: bool,
     pub probe_series: Option<CsvSeries>,
@@ -108,11 +188,14 @@ impl Simulation {
             output_interval: run.output_interval,
             probe_interval: run.probe_interval.unwrap_or(run.output_interval / 10.0),
             checkpoint_interval: run.checkpoint_interval,
+            physics: scene.physics.clone(),
+            allow_physics_change: false,
             min_dt_given: run.min_dt.is_some(),
             write_vtk: scene.output.vtk,
             out_dir,
             progress: false,
             interrupt: Arc::new(AtomicBool::new(false)),
+            write_files: true,
             clock: Clock {
                 time: 0.0,
                 step: 0,
@@ -188,6 +271,30 @@ impl Simulation {
             }
         }
         self.clock.dt = self.stable_dt();
+        let dt = self.clock.dt;
+        if !(dt.is_finite() && dt > 0.0) {
+            let f = Failure {
+                kind: FailureKind::StepCollapse,
+                message: format!(
+                    "the stable step is {dt:e} s: no part limits the step (nothing to advance?)"
+                ),
+                items: Vec::new(),
+            };
+            return Err(self.fail(0, f));
+        }
+        let steps = self.end_time / dt;
+        if steps > STEPS_MAX {
+            let f = Failure {
+                kind: FailureKind::StepCollapse,
+                message: format!(
+                    "run.end_time = {} s takes about {steps:.3e} steps of {dt:.3e} s, more than \
+                     {STEPS_MAX:e}; shorten run.end_time or coarsen the resolution",
+                    self.end_time
+                ),
+                items: Vec::new(),
+            };
+            return Err(self.fail(0, f));
+        }
         if !self.min_dt_given {
             self.clock.min_dt = 1e-6 * self.clock.dt;
         }
@@ -220,6 +327,17 @@ impl Simulation {
         for p in &mut self.parts {
             p.correct(dt);
         }
+        if self.clock.time + dt <= self.clock.time {
+            let f = Failure {
+                kind: FailureKind::StepCollapse,
+                message: format!(
+                    "the step {dt:e} s no longer advances the time t = {:e} s",
+                    self.clock.time
+                ),
+                items: Vec::new(),
+            };
+            return Err(self.fail(0, f));
+        }
         self.clock.time += dt;
         self.clock.step += 1;
         for i in 0..self.parts.len() {
@@ -246,7 +364,9 @@ impl Simulation {
 
     /// Advances to `end_time`, writing frames, probes, globals and checkpoints on schedule.
     pub fn run(&mut self) -> Result<Summary, RunError> {
-        std::fs::create_dir_all(&self.out_dir)?;
+        std::fs::create_dir_all(&self.out_dir).map_err(|e| {
+            std::io::Error::new(e.kind(), format!("{}: {e}", self.out_dir.display()))
+        })?;
         let start = Instant::now();
         let start_step = self.clock.step;
         self.initialise()?;
@@ -257,8 +377,15 @@ impl Simulation {
         while self.clock.time < self.end_time * (1.0 - 1e-12) {
             if self.interrupt.load(Ordering::Relaxed) {
                 let checkpoint = self.out_dir.join("checkpoint.bin");
-                self.write_checkpoint(&checkpoint)?;
+                let written = self.write_checkpoint(&checkpoint);
                 bar.finish();
+                if let Err(e) = written {
+                    return Err(RunError::CheckpointFailed {
+                        time: self.clock.time,
+                        step: self.clock.step,
+                        message: e.to_string(),
+                    });
+                }
                 return Err(RunError::Interrupted {
                     time: self.clock.time,
                     step: self.clock.step,
@@ -291,9 +418,7 @@ impl Simulation {
         let t0 = Instant::now();
         if due(self.clock.next_probe) {
             self.sample();
-            while self.clock.next_probe <= t + 1e-12 {
-                self.clock.next_probe += self.probe_interval;
-            }
+            advance_due(&mut self.clock.next_probe, t + 1e-12, self.probe_interval);
         }
         let t1 = Timers::lap(&mut self.timers.probes, t0);
         if due(self.clock.next_output) {
@@ -308,16 +433,12 @@ impl Simulation {
             }
             self.flush_series()?;
             self.clock.frame += 1;
-            while self.clock.next_output <= t + 1e-12 {
-                self.clock.next_output += self.output_interval;
-            }
+            advance_due(&mut self.clock.next_output, t + 1e-12, self.output_interval);
         }
         let t2 = Timers::lap(&mut self.timers.output, t1);
         if t >= self.clock.next_checkpoint {
             if let Some(iv) = self.checkpoint_interval {
-                while self.clock.next_checkpoint <= t {
-                    self.clock.next_checkpoint += iv;
-                }
+                advance_due(&mut self.clock.next_checkpoint, t, iv);
             }
             self.write_checkpoint(&self.out_dir.join("checkpoint.bin"))?;
             Timers::lap(&mut self.timers.checkpoint, t2);
@@ -377,9 +498,11 @@ impl Simulation {
     }
 
     fn fail(&mut self, part: usize, f: Failure) -> RunError {
-        let _ = std::fs::create_dir_all(&self.out_dir);
         let mut files: Vec<String> = Vec::new();
-        if let Some(p) = self.parts.get(part)
+        if self.write_files {
+            let _ = std::fs::create_dir_all(&self.out_dir);
+        }
+        if let Some(p) = self.parts.get(part).filter(|_| self.write_files)
             && let Ok(written) = p.write_failure(&self.out_dir, &f)
         {
             files.extend(
@@ -388,7 +511,9 @@ impl Simulation {
                     .map(|w| self.out_dir.join(w).display().to_string()),
             );
         }
-        let _ = self.flush_series();
+        if self.write_files {
+            let _ = self.flush_series();
+        }
         RunError::Failed {
             time: self.clock.time,
             step: self.clock.step,
@@ -405,6 +530,7 @@ impl Simulation {
     pub fn write_checkpoint(&self, path: &Path) -> std::io::Result<()> {
         let ck = Checkpoint {
             format: CHECKPOINT_FORMAT,
+            physics: self.physics.clone(),
             clock: self.clock.clone(),
             probe_rows: self
                 .probe_series
@@ -417,7 +543,10 @@ impl Simulation {
                 .map(|p| (p.name().to_string(), p.save()))
                 .collect(),
         };
-        let bytes = postcard::to_stdvec(&ck).map_err(std::io::Error::other)?;
+        let mut bytes = CHECKPOINT_TAG.to_vec();
+        postcard::to_io(&ck, &mut bytes).map_err(std::io::Error::other)?;
+        let sum = fnv1a(&bytes[CHECKPOINT_TAG.len()..]);
+        bytes.extend_from_slice(&sum.to_le_bytes());
         crate::output::write_atomic(path, &bytes)
     }
 
@@ -425,7 +554,24 @@ impl Simulation {
     pub fn restore(&mut self, path: &Path) -> Result<(), RunError> {
         let bytes = std::fs::read(path)
             .map_err(|e| RunError::Restart(format!("{}: {e}", path.display())))?;
-        let ck: Checkpoint = postcard::from_bytes(&bytes).map_err(|e| {
+        let Some(payload) = bytes
+            .strip_prefix(CHECKPOINT_TAG)
+            .and_then(|b| b.len().checked_sub(8).map(|n| &b[..n]))
+        else {
+            return Err(RunError::Restart(format!(
+                "{}: not a checkpoint of this version of rupture",
+                path.display()
+            )));
+        };
+        let stored = u64::from_le_bytes(bytes[bytes.len() - 8..].try_into().unwrap_or([0; 8]));
+        if fnv1a(payload) != stored {
+            return Err(RunError::Restart(format!(
+                "{}: the checksum does not match: the file is damaged (truncated or altered); \
+                 restart from an intact checkpoint or run from the start",
+                path.display()
+            )));
+        }
+        let ck: Checkpoint = postcard::from_bytes(payload).map_err(|e| {
             RunError::Restart(format!(
                 "{}: not a checkpoint of this version ({e})",
                 path.display()
@@ -437,6 +583,14 @@ impl Simulation {
                 path.display()
             )));
         }
+        if let Ok(n) = crate::output::remove_stale_temp_files(&self.out_dir)
+            && n > 0
+        {
+            eprintln!(
+                "removed {n} temporary file(s) left in {} by a killed run",
+                self.out_dir.display()
+            );
+        }
         for (p, (name, state)) in self.parts.iter_mut().zip(&ck.parts) {
             if p.name() != name {
                 return Err(RunError::Restart(format!(
@@ -445,6 +599,21 @@ impl Simulation {
                 )));
             }
             p.load(state).map_err(RunError::Restart)?;
+        }
+        // After the parts: a checkpoint of another scene is named by what its parts lack.
+        let changes = physics_changes(&ck.physics, &self.physics);
+        if !changes.is_empty() {
+            let list = changes.join("\n  ");
+            if !self.allow_physics_change {
+                return Err(RunError::Restart(format!(
+                    "{}: the scene's physics differs from the run that wrote the checkpoint:\n  \
+                     {list}\n  restore those keys, or restart with --allow-physics-change to \
+                     continue with the new values (end time, intervals, output and probes may \
+                     change freely)",
+                    path.display()
+                )));
+            }
+            eprintln!("restart with changed physics (--allow-physics-change):\n  {list}");
         }
         self.clock = ck.clock;
         // Keep the probe set of this scene: the header is rebuilt by the next sample.

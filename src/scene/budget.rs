@@ -1,0 +1,437 @@
+//! What a scene will allocate, from its sizes alone, before anything is built: the memory
+//! guard of `check` and `run`.
+//!
+//! The counts come from the lattice and mesh rules the builders use ([`lattice::count`], the
+//! node and quad counts of the generated meshes, the cell rule of [`Grid`]), evaluated in
+//! floating point so that absurd sizes (spacings of 1e-300 m, `cells = [1e9, 1e9]`) give a
+//! figure instead of an overflow; the bytes per item are those the parts report in
+//! `memory_bytes` once built. A frame or checkpoint written during the run adds a transient
+//! buffer on top of the state, counted as well.
+
+use super::keypath::KeyPath;
+use super::load::{SceneError, Source};
+use super::schema::*;
+use crate::geom::cells::REACH;
+
+/// One item of the estimate: the key that sets its size, what it is, how many, how much.
+#[derive(Debug, Clone)]
+pub struct Demand {
+    pub path: KeyPath,
+    /// Other keys that set the size (the spacing of a box of particles).
+    pub related: Vec<KeyPath>,
+    pub what: String,
+    pub items: f64,
+    pub bytes: f64,
+}
+
+/// The whole estimate of a scene.
+#[derive(Debug, Clone)]
+pub struct Estimate {
+    pub demands: Vec<Demand>,
+    /// Memory the process already holds (program, libraries, the scene) [bytes].
+    pub base: f64,
+    /// Largest buffer of one frame or checkpoint written on top of the state [bytes].
+    pub transient: f64,
+}
+
+impl Estimate {
+    /// Peak memory of the run [bytes].
+    pub fn total(&self) -> f64 {
+        self.base + self.transient + self.demands.iter().map(|d| d.bytes).sum::<f64>()
+    }
+
+    /// The demand that drives the total.
+    pub fn largest(&self) -> Option<&Demand> {
+        self.demands
+            .iter()
+            .max_by(|a, b| a.bytes.total_cmp(&b.bytes))
+    }
+}
+
+/// What the process adds once it runs, whatever the scene: the worker threads and their
+/// stacks, allocator arenas, output buffers (1.1 to 1.6 MiB over the resident memory at
+/// load time, measured on the smallest ready scenes).
+const RUNTIME_BYTES: f64 = 1.5 * 1024.0 * 1024.0;
+
+/// Most items (particles, nodes, elements, cells) of one part: indices are 32-bit.
+pub const ITEMS_MAX: f64 = 2.0e9;
+
+/// Resident bytes per point while a liquid frame is written ([`crate::output::vtk`]): about
+/// 110 raw bytes of columns (position, velocity and acceleration as 3-vectors, density,
+/// pressure, fluid, id, connectivity and offsets), held as field copies, as little-endian
+/// bytes with their length header, and as base64 text (4/3 of that). The text buffer is
+/// reserved larger, but untouched pages are not resident.
+const FRAME_BYTES_PER_POINT: f64 = 300.0;
+
+/// The estimate of a validated scene (its sizes finite and positive).
+pub fn estimate(s: &Scene) -> Estimate {
+    let mut demands = Vec::new();
+    let mut frame_points = 0.0f64;
+    if let Some(sph) = &s.sph {
+        sph_demands(s, sph, &mut demands);
+        frame_points = demands
+            .iter()
+            .filter(|d| d.what.starts_with("liquid particles"))
+            .map(|d| d.items)
+            .sum();
+    }
+    for (i, p) in s.parts.iter().enumerate() {
+        let path = KeyPath::default().key("part").index(i);
+        match p {
+            Part::Shell(sh) => demands.push(shell_demand(s, &path, sh)),
+            Part::Peri(pp) => demands.push(peri_demand(&path, pp)),
+            _ => {}
+        }
+    }
+    let state: f64 = demands.iter().map(|d| d.bytes).sum();
+    let frame = if s.output.vtk {
+        frame_points * FRAME_BYTES_PER_POINT
+    } else {
+        0.0
+    };
+    // A checkpoint holds a copy of the state and its encoding.
+    let checkpoint = if s.run.checkpoint_interval.is_some() {
+        2.0 * state
+    } else {
+        0.0
+    };
+    Estimate {
+        demands,
+        base: resident_bytes().unwrap_or(0.0) + RUNTIME_BYTES,
+        transient: frame.max(checkpoint),
+    }
+}
+
+/// Refuses a scene whose estimate exceeds `run.max_memory` or the memory available now,
+/// naming the key that drives it; returns the estimate otherwise.
+pub fn guard(src: &Source, s: &Scene) -> Result<Estimate, SceneError> {
+    let e = estimate(s);
+    for d in &e.demands {
+        guard_items(src, d)?;
+    }
+    let total = e.total();
+    if let Some((limit, from)) = limit(s)
+        && total > limit
+    {
+        let (path, what) = match e.largest() {
+            Some(d) => (
+                d.path.clone(),
+                format!("{:.3e} {} ({})", d.items, d.what, human(d.bytes)),
+            ),
+            None => (
+                KeyPath::default().key("run").key("max_memory"),
+                "the program itself".to_string(),
+            ),
+        };
+        let mut related = e.largest().map_or_else(Vec::new, |d| d.related.clone());
+        related.push(KeyPath::default().key("run").key("max_memory"));
+        return Err(src.error_related(
+            &path,
+            &related,
+            format!(
+                "the run needs about {}, more than {} ({from}); the largest share is {what}",
+                human(total),
+                human(limit)
+            ),
+            "coarsen the resolution or shrink the part; run.max_memory = <bytes> sets the limit",
+        ));
+    }
+    Ok(e)
+}
+
+/// One part's demand on its own, for validation steps that build a part's lattice or mesh
+/// (node sets, particle sets) before the whole scene is estimated.
+pub fn guard_part(src: &Source, s: &Scene, d: &Demand) -> Result<(), SceneError> {
+    guard_items(src, d)?;
+    if let Some((limit, from)) = limit(s)
+        && d.bytes > limit
+    {
+        let mut related = d.related.clone();
+        related.push(KeyPath::default().key("run").key("max_memory"));
+        return Err(src.error_related(
+            &d.path,
+            &related,
+            format!(
+                "{:.3e} {} need about {}, more than {} ({from})",
+                d.items,
+                d.what,
+                human(d.bytes),
+                human(limit)
+            ),
+            "coarsen the resolution or shrink the part; run.max_memory = <bytes> sets the limit",
+        ));
+    }
+    Ok(())
+}
+
+fn guard_items(src: &Source, d: &Demand) -> Result<(), SceneError> {
+    if d.items <= ITEMS_MAX {
+        return Ok(());
+    }
+    Err(src.error_related(
+        &d.path,
+        &d.related,
+        format!("{:.3e} {}, more than {ITEMS_MAX:e}", d.items, d.what),
+        "coarsen the resolution (spacing or cells) or shrink the part",
+    ))
+}
+
+/// `run.max_memory`, else the memory available now, with where it comes from.
+fn limit(s: &Scene) -> Option<(f64, &'static str)> {
+    match s.run.max_memory {
+        Some(m) => Some((m, "run.max_memory")),
+        None => available_bytes().map(|a| (a, "the memory available on this machine")),
+    }
+}
+
+/// `12.3 MiB`, `4.56 GiB`, ...
+pub fn human(bytes: f64) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = bytes;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if u + 1 == UNITS.len() && v >= 1024.0 {
+        return format!("{:.2e} TiB", v);
+    }
+    format!("{v:.1} {}", UNITS[u])
+}
+
+/// A `kB` field of /proc/self/status or /proc/meminfo, in bytes.
+fn proc_field(file: &str, key: &str) -> Option<f64> {
+    let text = std::fs::read_to_string(file).ok()?;
+    let line = text.lines().find(|l| l.starts_with(key))?;
+    let kb: f64 = line[key.len()..]
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kb * 1024.0)
+}
+
+/// Memory this process holds now (VmRSS), Linux only.
+pub fn resident_bytes() -> Option<f64> {
+    proc_field("/proc/self/status", "VmRSS:")
+}
+
+/// Peak memory this process held so far (VmHWM), Linux only.
+pub fn peak_bytes() -> Option<f64> {
+    proc_field("/proc/self/status", "VmHWM:")
+}
+
+/// Memory the machine can give without swapping (MemAvailable), Linux only.
+pub fn available_bytes() -> Option<f64> {
+    proc_field("/proc/meminfo", "MemAvailable:")
+}
+
+/// Lattice points along a length, as [`crate::geom::lattice::count`] in floating point.
+fn count(len: f64, dx: f64) -> f64 {
+    (len / dx).round().max(0.0)
+}
+
+fn sph_demands(s: &Scene, sph: &Sph, out: &mut Vec<Demand>) {
+    let d = s.run.dimension.clamp(2, 3);
+    let dx = sph.spacing;
+    let (liquid_b, wall_b) = if d == 2 {
+        (
+            crate::sph::particles::Liquid::<2>::BYTES_PER_PARTICLE,
+            crate::sph::particles::Wall::<2>::BYTES_PER_PARTICLE,
+        )
+    } else {
+        (
+            crate::sph::particles::Liquid::<3>::BYTES_PER_PARTICLE,
+            crate::sph::particles::Wall::<3>::BYTES_PER_PARTICLE,
+        )
+    };
+    let spacing = KeyPath::default().key("sph").key("spacing");
+    // A cell list holds three u32 per particle.
+    let cell_list = 12.0;
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut grow = |b: &BoxSpec, pad: f64| {
+        for k in 0..d.min(b.min.len()).min(b.max.len()) {
+            lo[k] = lo[k].min(b.min[k] - pad);
+            hi[k] = hi[k].max(b.max[k] + pad);
+        }
+    };
+    for (i, p) in s.parts.iter().enumerate() {
+        let path = KeyPath::default().key("part").index(i);
+        match p {
+            Part::Sph(sp) => {
+                let b = &sp.region.box_;
+                let n: f64 = (0..d).map(|k| count(b.max[k] - b.min[k], dx)).product();
+                grow(b, 0.0);
+                out.push(Demand {
+                    path: path.key("region").key("box"),
+                    related: vec![spacing.clone()],
+                    what: format!("liquid particles (sph.spacing = {dx:e} m)"),
+                    items: n,
+                    bytes: n * (liquid_b as f64 + cell_list),
+                });
+            }
+            Part::Walls(w) => {
+                let n = match (&w.tank, &w.block) {
+                    (Some(t), _) => {
+                        let layers = w.layers as f64;
+                        let inner: Vec<f64> =
+                            (0..d).map(|k| count(t.max[k] - t.min[k], dx)).collect();
+                        let outer: f64 = (0..d)
+                            .map(|k| {
+                                let open = |side| w.open.iter().any(|f| f.axis_side() == (k, side));
+                                inner[k]
+                                    + if open(0) { 0.0 } else { layers }
+                                    + if open(1) { 0.0 } else { layers }
+                            })
+                            .product();
+                        grow(t, layers * dx);
+                        outer - inner.iter().product::<f64>()
+                    }
+                    (None, Some(b)) => {
+                        grow(b, 0.0);
+                        (0..d).map(|k| count(b.max[k] - b.min[k], dx)).product()
+                    }
+                    (None, None) => continue,
+                };
+                out.push(Demand {
+                    path: path.key("layers"),
+                    related: vec![spacing.clone(), path.clone()],
+                    what: "wall particles".into(),
+                    items: n,
+                    bytes: n * (wall_b as f64 + cell_list),
+                });
+            }
+            _ => {}
+        }
+    }
+    // The cell grid over the domain (default: the particles' box grown as in
+    // `sph::build::default_domain`), cells radius / REACH wide, 2h the kernel radius.
+    let h = sph.smoothing_ratio * dx;
+    let radius = 2.0 * h;
+    let (path, extent): (KeyPath, Vec<f64>) = match &s.run.domain {
+        Some(dm) => (
+            KeyPath::default().key("run").key("domain"),
+            (0..d).map(|k| dm.max[k] - dm.min[k]).collect(),
+        ),
+        None => (
+            KeyPath::default().key("sph").key("spacing"),
+            (0..d)
+                .map(|k| {
+                    let len = (hi[k] - lo[k]).max(0.0);
+                    len * 1.5 + 8.0 * h
+                })
+                .collect(),
+        ),
+    };
+    let width = radius / REACH as f64;
+    let cells: f64 = extent
+        .iter()
+        .map(|l| (l / width).floor().max(1.0))
+        .product();
+    // Two cell lists (liquid, walls) of u32 starts and 8 bytes of per-cell data.
+    out.push(Demand {
+        path,
+        related: vec![
+            spacing.clone(),
+            KeyPath::default().key("sph").key("smoothing_ratio"),
+            KeyPath::default().key("run").key("domain"),
+            KeyPath::default().key("part"),
+        ],
+        what: "search cells".into(),
+        items: cells,
+        bytes: cells * 16.0,
+    });
+}
+
+pub fn shell_demand(s: &Scene, path: &KeyPath, sh: &ShellPart) -> Demand {
+    let m = &sh.mesh;
+    let cells = |c: &[usize], k: usize| c.get(k).copied().unwrap_or(0) as f64;
+    let (key, nodes, quads) = if let Some(r) = &m.rectangle {
+        let (nx, ny) = (cells(&r.cells, 0), cells(&r.cells, 1));
+        ("rectangle", (nx + 1.0) * (ny + 1.0), nx * ny)
+    } else if let Some(c) = &m.circle {
+        let (n, k) = (cells(&c.cells, 0), cells(&c.cells, 1));
+        (
+            "circle",
+            (n + 1.0).powi(2) + 4.0 * n * k,
+            n * n + 4.0 * n * k,
+        )
+    } else if let Some(c) = &m.channel {
+        let ring = 2.0 * (cells(&c.cells, 0) + cells(&c.cells, 1));
+        let nl = cells(&c.cells, 2);
+        ("channel", ring * (nl + 1.0), ring * nl)
+    } else {
+        // A Gmsh file was read by validation: its size is that of the file.
+        let mesh = crate::shell::scene_mesh(&s.file, m);
+        ("gmsh", mesh.nodes.len() as f64, mesh.quads.len() as f64)
+    };
+    let gauss = if sh.element == ShellElement::Quad4 {
+        4.0
+    } else {
+        1.0
+    };
+    let points = quads * gauss * sh.layers as f64;
+    Demand {
+        path: path.key("mesh").key(key).key("cells"),
+        related: vec![path.key("mesh"), path.key("layers")],
+        what: "shell nodes".into(),
+        items: nodes.max(quads),
+        bytes: crate::shell::part::state_bytes(nodes, quads, points),
+    }
+}
+
+pub fn peri_demand(path: &KeyPath, pp: &PeriPart) -> Demand {
+    let l = &pp.lattice;
+    // Particles, and the lattice's extent in spacings along each axis.
+    let (key, n, sides): (&str, f64, Vec<f64>) = if let Some(r) = &l.rectangle {
+        let nx = (r.size[0] / r.spacing).round().max(2.0);
+        let ny = (r.size[1] / r.spacing).round().max(2.0);
+        ("rectangle", (nx + 1.0) * (ny + 1.0), vec![nx, ny])
+    } else if let Some(d) = &l.disc {
+        let half = (d.radius / d.spacing).ceil();
+        let inside = std::f64::consts::PI / 4.0;
+        (
+            "disc",
+            inside * (2.0 * half + 1.0).powi(2),
+            vec![2.0 * half; 2],
+        )
+    } else if let Some(b) = &l.box_ {
+        let sides: Vec<f64> = (0..3)
+            .map(|k| count(b.max[k] - b.min[k], b.spacing).max(1.0))
+            .collect();
+        ("box", sides.iter().product(), sides)
+    } else {
+        ("rectangle", 0.0, vec![1.0, 1.0])
+    };
+    // Bonds per particle: the lattice points inside the horizon δ, π (δ/dx)² in a plane and
+    // 4/3 π (δ/dx)³ in a volume, less what the faces cut off. Averaged over the positions in
+    // a lattice L spacings long, a face removes 2δ/(3πL) of a disc's area and 3δ/(16L) of a
+    // ball's volume (the area or volume of the cap, integrated over its distance to the face).
+    let d = pp.horizon;
+    let (whole, per_face) = if sides.len() == 3 {
+        (4.0 / 3.0 * std::f64::consts::PI * d.powi(3), 3.0 * d / 16.0)
+    } else {
+        (
+            std::f64::consts::PI * d * d,
+            2.0 * d / (3.0 * std::f64::consts::PI),
+        )
+    };
+    let family = whole
+        * sides
+            .iter()
+            .map(|&len| (1.0 - 2.0 * per_face / len).max(0.0))
+            .product::<f64>();
+    let solid = sides.len() == 3;
+    Demand {
+        path: path.key("lattice").key(key).key("spacing"),
+        related: vec![path.key("lattice"), path.key("horizon")],
+        what: "peridynamic particles".into(),
+        items: n,
+        // Building the families holds a (neighbour, length, offset) entry of 40 bytes per
+        // bond besides the final arrays.
+        bytes: crate::peri::part::state_bytes(n, n * family, if solid { 0.0 } else { 2.0 * n })
+            + n * family * 40.0,
+    }
+}
