@@ -6,6 +6,7 @@ use std::path::Path;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::drill;
 use super::element::{self, ElementOut, Hourglass, PointStress, Section, V3, dot};
 use super::mesh::Mesh;
 use super::point::{DamagedPoint, DamagedState, ElasticPoint, PlasticPoint, PointModel};
@@ -79,6 +80,9 @@ pub struct ShellPart {
     inertia: Vec<f64>,
     /// Fixed degrees of freedom per node (3 translations, 3 rotations).
     fixed: Vec<[bool; 6]>,
+    /// Per node, the drilling axis removed from its angular velocity ([`drill`]), from the
+    /// last evaluation.
+    drill: Vec<Option<V3>>,
     /// CSR node → (element, corner).
     adj_start: Vec<usize>,
     adj: Vec<(u32, u8)>,
@@ -244,6 +248,7 @@ impl ShellPart {
             mass,
             inertia,
             fixed,
+            drill: vec![None; nn],
             adj_start,
             adj,
             stress: vec![[0.0; 5]; np],
@@ -645,6 +650,17 @@ impl ShellPart {
                 (f, fe)
             })
             .unzip();
+        let fixed = &self.fixed;
+        self.drill = (0..self.x.len())
+            .into_par_iter()
+            .map(|i| {
+                let around = adj[adj_start[i]..adj_start[i + 1]].iter().map(|&(e, _)| {
+                    let o = &outs[e as usize];
+                    (o.normal, o.area)
+                });
+                drill::axis(around, [fixed[i][3], fixed[i][4], fixed[i][5]])
+            })
+            .collect();
         // Work of the external force over the step: trapezoid in force, mid-step velocity.
         let mut dw = 0.0;
         for i in 0..self.x.len() {
@@ -686,6 +702,15 @@ impl ShellPart {
         }
     }
 
+    /// Keeps the angular velocity of every node on a smooth part of the surface tangent to it.
+    fn remove_drill(&mut self) {
+        for (w, axis) in self.w.iter_mut().zip(&self.drill) {
+            if let Some(a) = axis {
+                drill::remove(w, *a);
+            }
+        }
+    }
+
     /// Half kick: v ← v + dt/2 (F/m − c v), explicit in the damping term.
     fn kick_explicit(&mut self, dt: f64) {
         let c = self.damping;
@@ -711,6 +736,7 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
+        self.remove_drill();
         self.apply_prescribed();
     }
 
@@ -740,6 +766,7 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
+        self.remove_drill();
         self.apply_prescribed();
     }
 

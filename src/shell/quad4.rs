@@ -5,10 +5,14 @@
 //! edge midpoints and interpolated linearly across the element, so a thin plate bends without
 //! shear locking. Fully integrated: no hourglass modes and no hourglass control.
 //!
-//! Local rates at a point: d = ∇v̂ (membrane), κ = [∂β_x/∂x, ∂β_y/∂y, ∂β_x/∂y + ∂β_y/∂x]
+//! Local rates at a point: d = ∇v̂ (membrane, its shear taken at the centre), κ = [∂β_x/∂x, ∂β_y/∂y, ∂β_x/∂y + ∂β_y/∂x]
 //! with the fibre rotation β = (θ̂_y, −θ̂_x), and the tied shear γ. Forces follow from the
 //! virtual power of the resultants at the Gauss points. The element is taken flat (its
-//! projection on the co-rotational plane); the warping correction is the one-point element's.
+//! projection on the co-rotational plane); on a warped element the membrane rates are those of
+//! the fibres' feet on that plane (as the one-point element's hourglass rates), so that a rigid
+//! rotation strains nothing. The drilling terms of the one-point element's warping correction
+//! are not used: the nodes' drilling rotations are removed on smooth surfaces
+//! ([`super::drill`]).
 
 use super::element::{ElementOut, PointStress, SHEAR_CORRECTION, Section, V3, cross, dot, sub};
 use super::point::{ElasticPoint, PointModel};
@@ -102,15 +106,22 @@ pub fn update_with<M: PointModel>(
     let c: V3 = std::array::from_fn(|a| 0.25 * (x[0][a] + x[1][a] + x[2][a] + x[3][a]));
     let mut xl = [0.0; 4];
     let mut yl = [0.0; 4];
+    let mut zl = [0.0; 4];
     let mut vl = [[0.0; 3]; 4];
     let mut beta = [[0.0; 2]; 4];
     for i in 0..4 {
         let r = sub(x[i], c);
         xl[i] = dot(r, e1);
         yl[i] = dot(r, e2);
+        zl[i] = dot(r, e3);
         vl[i] = [dot(v[i], e1), dot(v[i], e2), dot(v[i], e3)];
         beta[i] = [dot(w[i], e2), -dot(w[i], e1)];
     }
+    // Membrane rates of the fibres' feet on the flat projection, v̂ − ẑ β: a warped element's
+    // rigid rotation about an in-plane axis moves its nodes in plane by ẑ_I ω (the hourglass
+    // pattern, which the 2×2 rule does not ignore), and this removes it.
+    let vm: [[f64; 2]; 4] =
+        std::array::from_fn(|i| [vl[i][0] - zl[i] * beta[i][0], vl[i][1] - zl[i] * beta[i][1]]);
 
     // Covariant transverse shear tied at the edge midpoints: γ_ξ on A (η = −1, nodes 0→1)
     // and C (η = 1, 3→2), γ_η on D (ξ = −1, 0→3) and B (ξ = 1, 1→2); on an edge i→j,
@@ -122,6 +133,25 @@ pub fn update_with<M: PointModel>(
                 * ((beta[i][0] + beta[j][0]) * (xl[j] - xl[i])
                     + (beta[i][1] + beta[j][1]) * (yl[j] - yl[i]))
     });
+
+    // In-plane shear from the centre (selective reduced integration): the bilinear field
+    // of in-plane bending, u_x ∝ xy, has a shear strain ∝ x that the 2×2 points would see
+    // and the true bending has not (parasitic shear locking); at the centre it is zero. The
+    // normal strains at the 2×2 points keep the membrane free of zero-energy modes.
+    let k2 = 0.5 / (0.5 * ((xl[2] - xl[0]) * (yl[3] - yl[1]) + (xl[1] - xl[3]) * (yl[2] - yl[0])));
+    let bxc = [
+        k2 * (yl[1] - yl[3]),
+        k2 * (yl[2] - yl[0]),
+        k2 * (yl[3] - yl[1]),
+        k2 * (yl[0] - yl[2]),
+    ];
+    let byc = [
+        k2 * (xl[3] - xl[1]),
+        k2 * (xl[0] - xl[2]),
+        k2 * (xl[1] - xl[3]),
+        k2 * (xl[2] - xl[0]),
+    ];
+    let shear_xy: f64 = (0..4).map(|i| byc[i] * vm[i][0] + bxc[i] * vm[i][1]).sum();
 
     let layers = sec.points.len();
     let h = *thickness;
@@ -150,11 +180,10 @@ pub fn update_with<M: PointModel>(
         let inv = 1.0 / det;
         let bx: [f64; 4] = std::array::from_fn(|i| inv * (ye * nxi[i] - yx * neta[i]));
         let by: [f64; 4] = std::array::from_fn(|i| inv * (xx * neta[i] - xe * nxi[i]));
-        let (mut dm, mut kb) = ([0.0; 3], [0.0; 3]);
+        let (mut dm, mut kb) = ([0.0, 0.0, shear_xy], [0.0; 3]);
         for i in 0..4 {
-            dm[0] += bx[i] * vl[i][0];
-            dm[1] += by[i] * vl[i][1];
-            dm[2] += by[i] * vl[i][0] + bx[i] * vl[i][1];
+            dm[0] += bx[i] * vm[i][0];
+            dm[1] += by[i] * vm[i][1];
             kb[0] += bx[i] * beta[i][0];
             kb[1] += by[i] * beta[i][1];
             kb[2] += by[i] * beta[i][0] + bx[i] * beta[i][1];
@@ -209,8 +238,8 @@ pub fn update_with<M: PointModel>(
 
         // Virtual power at this point, weight det J.
         for i in 0..4 {
-            fl[i][0] += det * (bx[i] * n[0] + by[i] * n[2]);
-            fl[i][1] += det * (by[i] * n[1] + bx[i] * n[2]);
+            fl[i][0] += det * (bx[i] * n[0] + byc[i] * n[2]);
+            fl[i][1] += det * (by[i] * n[1] + bxc[i] * n[2]);
             // β_x = θ̂_y, β_y = −θ̂_x.
             fl[i][4] += det * (bx[i] * m[0] + by[i] * m[2]);
             fl[i][3] -= det * (by[i] * m[1] + bx[i] * m[2]);
@@ -237,6 +266,12 @@ pub fn update_with<M: PointModel>(
             fl[k][4] += dx;
             fl[k][3] -= dy;
         }
+    }
+    // The feet's rates carry the membrane forces to the rotations: ∂v̂_x/∂θ̂_y = −ẑ,
+    // ∂v̂_y/∂θ̂_x = ẑ.
+    for i in 0..4 {
+        fl[i][4] -= zl[i] * fl[i][0];
+        fl[i][3] += zl[i] * fl[i][1];
     }
     if M::INELASTIC {
         // Area-weighted mean Δε_zz over all points (layer weights sum to 2), as the
