@@ -19,6 +19,9 @@ use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers}
 /// Safety factor on the element step (the LS-DYNA default TSSFAC).
 pub const STEP_SAFETY: f64 = 0.9;
 
+/// The area term of the lumped rotary inertia, m (h²/12 + f A) per corner.
+pub const ROTARY_AREA_FACTOR: f64 = 0.125;
+
 /// Stress resultants of the last force evaluation, per element: N (3), M (3), Q (2).
 type Resultants = [f64; 8];
 
@@ -198,8 +201,11 @@ impl ShellPart {
             area0.push(out.area);
             let m = spec.density * h * out.area / 4.0;
             // Scaled rotary inertia: the A/8 term keeps the transverse-shear rotation modes
-            // slower than the membrane modes, so they never set the step.
-            let j = m * (h * h / 12.0 + out.area / 8.0);
+            // slower than the membrane modes, so they never set the step (a quarter of it
+            // does not: measured unstable). It lowers the bending frequencies a mesh resolves
+            // by a share that falls as the element area: −2.7 % for a clamped plate's first
+            // mode at 8 × 8 against the unscaled inertia ρh³/12 (tests/suite/shell_obstacle.rs).
+            let j = m * (h * h / 12.0 + ROTARY_AREA_FACTOR * out.area);
             for &i in q {
                 mass[i as usize] += m;
                 inertia[i as usize] += j;
@@ -293,6 +299,21 @@ impl ShellPart {
             Points::Elastic(_) => {}
             Points::Plastic(_, s) => *s = vec![PointState::default(); np],
             Points::Damaged(_, s) => *s = vec![DamagedState::default(); np],
+        }
+        self
+    }
+
+    /// The part with rotary inertia m (h²/12 + f A) per element corner instead of the
+    /// default f = [`ROTARY_AREA_FACTOR`] (a smaller f shortens the rotational periods, which
+    /// must stay above the step's: for studies of the scaling's effect on frequencies).
+    pub fn with_rotary_area_factor(mut self, f: f64) -> Self {
+        let h = self.section.thickness;
+        self.inertia.iter_mut().for_each(|j| *j = 0.0);
+        for (q, &a) in self.quads.iter().zip(&self.area0) {
+            let m = self.density * h * a / 4.0;
+            for &i in q {
+                self.inertia[i as usize] += m * (h * h / 12.0 + f * a);
+            }
         }
         self
     }
