@@ -2,7 +2,7 @@
 //!
 //! Gap g = (x_p − x_c)·n − (r_p + t/2), with x_c = Σ N_a x_a the closest point of the facet,
 //! N_a its barycentric weights and n the facet normal turned towards the particle (both faces
-//! are contact surfaces). Two enforcements (DESIGN.md §4.4):
+//! are contact surfaces). Two enforcements (docs/contact.md):
 //! - [`lagrange`]: exact non-penetration by impulses on the velocities after the unconstrained
 //!   update: the normal relative velocity w = (v_p − Σ N_a v_a)·n of every active contact is
 //!   raised to −max(g, 0)/Δt, so the gap cannot become negative at the next drift. The impulse

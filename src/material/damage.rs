@@ -1,4 +1,4 @@
-//! Lemaitre ductile damage with the Allix–Deü delay (DESIGN.md §4.2, the seed's Eq. 6–8 read
+//! Lemaitre ductile damage with the Allix–Deü delay (docs/shell.md, the seed's Eq. 6–8 read
 //! correctly).
 //!
 //! - Damage-equivalent strain p̂ = ∫R_ν dp, with the triaxiality function
@@ -94,7 +94,7 @@ pub struct Lemaitre {
 }
 
 impl Lemaitre {
-    /// XC38 steel (DESIGN.md §4.2). The seed's Table 3 swaps ε_D and ε_R (its denominator would
+    /// XC38 steel (docs/shell.md). The seed's Table 3 swaps ε_D and ε_R (its denominator would
     /// be negative); τ_c is 1 µs rather than the seed's 10 ns, which is below the shell step
     /// (≈ 0.28 µs) and so would not delay anything.
     pub const XC38: Lemaitre = Lemaitre {

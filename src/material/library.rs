@@ -1,4 +1,4 @@
-//! Named shell materials, with the data the seed and DESIGN.md give for them.
+//! Named shell materials, with the data of the membrane-rupture study (docs/membrane_rupture.md).
 
 use super::damage::Lemaitre;
 use super::elastic::Elastic;

@@ -1,5 +1,5 @@
-//! The membrane-rupture study of a scan over pressure difference × thickness (seeds/002,
-//! DESIGN.md §4.5): per thickness, the peak centre deflection against Δp with a straight-line
+//! The membrane-rupture study (docs/membrane_rupture.md) of a scan over pressure difference ×
+//! thickness: per thickness, the peak centre deflection against Δp with a straight-line
 //! fit over the points that did not rupture, the time of first failure against Δp with a
 //! power-law fit t = a Δp^b, the smallest Δp that ruptured (and the largest that did not), and
 //! the critical time, the latest first failure of any point (beyond it nothing ruptures).

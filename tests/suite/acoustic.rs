@@ -1,4 +1,4 @@
-//! Acoustics: arrival time and Joukowsky jump of a piston-driven front (VALIDATION.md), and
+//! Acoustics: arrival time and Joukowsky jump of a piston-driven front (docs/validation.md), and
 //! the sound speed of the equations of state.
 
 use super::common;

@@ -1,4 +1,4 @@
-//! Particle–facet contact (DESIGN.md §4.4): geometry, exact momentum conservation and
+//! Particle–facet contact (docs/contact.md): geometry, exact momentum conservation and
 //! non-penetration of the Lagrange-multiplier variant, eroded facets, penalty reactions.
 
 use rupture::contact::{Facets, Points, closest_point_weights, detect, lagrange, penalty};

@@ -1,4 +1,4 @@
-//! SPH–shell coupling through Lagrange-multiplier contact (DESIGN.md §4.4).
+//! SPH–shell coupling through Lagrange-multiplier contact (docs/contact.md).
 
 use super::common;
 use rupture::shell::ShellPart;

@@ -1,4 +1,4 @@
-//! 2-D dam break against Koshizuka & Oka (1996) (VALIDATION.md).
+//! 2-D dam break against Koshizuka & Oka (1996) (docs/validation.md).
 
 use super::common;
 
@@ -34,7 +34,7 @@ fn slope(points: &[(f64, f64)]) -> f64 {
 /// At dx = H/100 (the scene's resolution), Wendland C2, α = 0.02, δ = 0.1, c0 = 20√(gH):
 /// the front runs ahead of the experiment (no gate, no friction), so the bounds are
 /// +15 %/−5 % on position over t ∈ [0.1, 0.65] s and ±5 % on the front speed over
-/// t ∈ [0.4, 0.65] s, where a mature WCSPH code sits (VALIDATION.md).
+/// t ∈ [0.4, 0.65] s, where a mature WCSPH code sits (docs/validation.md).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
 fn front_follows_koshizuka_oka() {

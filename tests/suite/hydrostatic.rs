@@ -1,4 +1,4 @@
-//! Water at rest in a tank (VALIDATION.md, hydrostatic tank).
+//! Water at rest in a tank (docs/validation.md, hydrostatic tank).
 
 use super::common;
 

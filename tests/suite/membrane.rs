@@ -1,4 +1,4 @@
-//! The membrane-rupture channel (inputs/membrane_rupture.toml, DESIGN.md §4.5) at a resolution
+//! The membrane-rupture channel (inputs/membrane_rupture.toml, docs/membrane_rupture.md) at a resolution
 //! CI affords: 5 mm particles, 10 × 10 elements (4 000 liquid particles, a few hundred steps).
 
 use super::common;

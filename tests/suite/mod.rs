@@ -6,6 +6,7 @@ mod compression;
 mod contact;
 mod coupling;
 mod dam_break;
+mod docs;
 mod driver;
 mod hydrostatic;
 mod kernels;

@@ -458,7 +458,7 @@ fn ball(r_cells: usize) -> (Body, f64) {
 }
 
 /// Surface detection and normals on a lattice ball, R = 20 dx ≈ 6.7 δ (δ = 3 dx); depth is
-/// measured from the outermost particle. The bounds are the brief's (VALIDATION.md): every
+/// measured from the outermost particle. The bounds are the brief's (docs/validation.md): every
 /// particle within dx of the surface found, none deeper than 2δ, normals within 5° of radial.
 #[test]
 fn sphere_surface_and_normals() {
@@ -699,14 +699,14 @@ fn membrane_surface_triangles_drop_broken_regions() {
     assert_eq!(facets.half_thickness, 0.5 * T);
 }
 
-/// Hencky's clamped circular membrane (VALIDATION.md, Shells): w0 = C a (q a/(E h))^(1/3),
+/// Hencky's clamped circular membrane (docs/validation.md, Shells): w0 = C a (q a/(E h))^(1/3),
 /// C = 0.6448 at ν = 1/3. a/dx = 30, δ = 3 dx, q a/(E h) = 1e-3 (w0 ≈ 0.064 a), pressure ramped
 /// over two fundamental periods with α = ω1 damping, held until w0 moves < 1e-6 w0 per half
 /// period; no pre-tension (explicit dynamics needs no initial stiffness). Measured +1.7 %: the
 /// error falls with dx (+6.7, +3.1, +1.7, +1.1 % at a/dx = 10, 20, 30, 40), the nonlocal clamp
 /// acting as if the membrane were ≈ 0.3 δ wider, towards ≈ −0.9 % from the δ = 3 dx lattice's
 /// 4 % over-stiffness (module docs table: w0 ∝ E^(−1/3)); q a/(E h) = 1e-4 moves it by 0.2 %, so
-/// the moderate-rotation reference holds. Bound 3 % (VALIDATION.md). A factor 2 in c or in the
+/// the moderate-rotation reference holds. Bound 3 % (docs/validation.md). A factor 2 in c or in the
 /// load moves w0 by 26 %, the 3-D constants' ν = 1/4 (C = 0.6658) by 3.3 %.
 #[test]
 fn hencky_membrane_centre_deflection() {

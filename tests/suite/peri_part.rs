@@ -56,7 +56,7 @@ vtk = false
     (text, spec.reference_w0())
 }
 
-/// Hencky's membrane through the scene and the driver (VALIDATION.md: C = 0.6448 at ν = 1/3,
+/// Hencky's membrane through the scene and the driver (docs/validation.md: C = 0.6448 at ν = 1/3,
 /// within 3 %). a/dx = 30, δ = 3 dx: the library relaxation gives +1.7 % there
 /// (tests/suite/peri.rs: the clamp's O(dx) boundary layer), and so does the driver (measured
 /// +1.68 %) with its fixed schedule of six damped periods after the ramp, each shrinking the

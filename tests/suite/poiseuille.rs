@@ -1,4 +1,4 @@
-//! Plane Poiseuille flow (Morris, Fox & Zhu 1997; VALIDATION.md): laminar viscosity and
+//! Plane Poiseuille flow (Morris, Fox & Zhu 1997; docs/validation.md): laminar viscosity and
 //! no-slip Adami walls.
 
 use super::common;

@@ -169,7 +169,7 @@ fn clamped_square_plate_static_deflection() {
 /// exactly twice the static deflection. 3 % covers the 16 × 16 static error (< 2 %) and the
 /// mesh's dispersion of the higher modes; the peak time may shift by the rotary-inertia
 /// scaling (≈ 0.5 %) and the discrete frequency error, within 3 %. Energy balance:
-/// |E_kin + E_int + E_hg − W_ext| < 1 % of W_ext, hourglass < 10 % of internal (VALIDATION.md).
+/// |E_kin + E_int + E_hg − W_ext| < 1 % of W_ext, hourglass < 10 % of internal (docs/validation.md).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
 fn suddenly_applied_pressure_peaks_at_twice_static() {
@@ -873,7 +873,7 @@ part = "plate"
 }
 
 /// Checks |E_kin + E_int + E_hg − W_ext| < 1 % of max W_ext and E_hg < 10 % of E_int at every
-/// probe row (VALIDATION.md), with E_int holding the plastic dissipation; returns the last
+/// probe row (docs/validation.md), with E_int holding the plastic dissipation; returns the last
 /// plastic share of E_int.
 fn check_energy(sim: &rupture::sim::Simulation, what: &str) -> f64 {
     let ke = common::probe(sim, "energy.kinetic");
@@ -1088,7 +1088,7 @@ fn fraction_erosion_follows_the_through_thickness_failures() {
     }
 }
 
-/// Limit pressure of a simply supported square plate (VALIDATION.md): a = 0.1 m, h = 5 mm
+/// Limit pressure of a simply supported square plate (docs/validation.md): a = 0.1 m, h = 5 mm
 /// (a/h = 20, so the elastic deflection at collapse is ≈ 0.1 h and membrane action stays
 /// small up to the knee), perfect plasticity σ0 = 200 MPa, hard support. Yield-line theory:
 /// q_c = 24 M0/a², M0 = σ0 h²/4 (3.0 MPa). The pressure ramps to 1.5 q_c over 40 ms (≈ 100

@@ -1,4 +1,4 @@
-//! The Belytschko–Lin–Tsay element against the shell benchmarks of VALIDATION.md: membrane
+//! The Belytschko–Lin–Tsay element against the shell benchmarks of docs/validation.md: membrane
 //! and bending patch tests, rigid rotation by 90°, MacNeal–Harder's straight cantilever (linear
 //! static solves with the element's own tangent), and the large-deflection cases by dynamic
 //! relaxation of a shell part: cantilever elastica under a tip load of fixed direction, the end
@@ -122,7 +122,7 @@ fn resultants(sec: &Section, mesh: &Mesh, u: &[f64]) -> Vec<([f64; 3], [f64; 3])
 }
 
 // ---------------------------------------------------------------------------------------------
-// Patch tests (VALIDATION.md: rectangle 0.24 × 0.12, E 1e6, ν 0.25, t 0.001).
+// Patch tests (docs/validation.md: rectangle 0.24 × 0.12, E 1e6, ν 0.25, t 0.001).
 
 const PE: f64 = 1.0e6;
 const PNU: f64 = 0.25;
@@ -802,7 +802,7 @@ fn cantilever_input_reaches_the_elastica() {
     );
     assert!((w / 0.71379 - 1.0).abs() < 0.02, "{w}");
     assert!((u / 0.38763 - 1.0).abs() < 0.02, "{u}");
-    // The tip force's work balances the stored and the damped energy (1 %, VALIDATION.md).
+    // The tip force's work balances the stored and the damped energy (1 %, docs/validation.md).
     let col = |c: &str| common::probe(&sim, &format!("energy.{c}"));
     let (ke, ie, hg, wx, dm) = (
         col("kinetic"),

@@ -1,4 +1,4 @@
-//! Water under diesel at rest (VALIDATION.md, several liquids): layers stay, pressure is
+//! Water under diesel at rest (docs/validation.md, several liquids): layers stay, pressure is
 //! continuous across the interface.
 
 use super::common;
