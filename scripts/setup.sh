@@ -3,8 +3,27 @@
 # `numpy`, used by tests/read_vtk.py to read the written .vtp/.pvd files with the real VTK
 # reader. Safe to run again: what is already there is left alone.
 #
+# With --paraview, also Debian's `paraview`, `python3-paraview` and `xvfb` (pvpython under
+# xvfb-run, for the test that opens a run with docs/paraview/open_run.py; that test skips
+# without them). About 220 packages: 5.7 min on a loaded 2-core machine, so CI leaves it out.
+#
 # Assumes a Debian machine with the Rust toolchain (cargo, rustfmt, clippy) and python3.
 set -euo pipefail
+
+want_paraview=0
+for arg in "$@"; do
+    case "$arg" in
+    --paraview) want_paraview=1 ;;
+    -h | --help)
+        sed -n '2,12p' "$0"
+        exit 0
+        ;;
+    *)
+        printf 'setup: unknown option %s (use --paraview or nothing)\n' "$arg" >&2
+        exit 2
+        ;;
+    esac
+done
 
 say() { printf 'setup: %s\n' "$*"; }
 die() {
@@ -25,6 +44,20 @@ for pair in fmt:rustfmt clippy:clippy; do
     fi
 done
 say "Rust: $(cargo --version)"
+
+# --- ParaView (only with --paraview) ---------------------------------------------------------
+if [ "$want_paraview" -eq 1 ]; then
+    if command -v pvpython >/dev/null 2>&1 && command -v xvfb-run >/dev/null 2>&1; then
+        say "ParaView already present ($(pvpython --version 2>/dev/null | head -n 1))"
+    elif [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
+        say "installing paraview, python3-paraview and xvfb with apt-get (several minutes)"
+        export DEBIAN_FRONTEND=noninteractive
+        apt-get update
+        apt-get install -y --no-install-recommends paraview python3-paraview xvfb xauth
+    else
+        die "--paraview needs root and apt-get (Debian): apt-get install paraview python3-paraview xvfb"
+    fi
+fi
 
 # --- Python: vtk and numpy -------------------------------------------------------------------
 command -v python3 >/dev/null 2>&1 || die "python3 not found: install it (apt-get install python3)"

@@ -10,7 +10,7 @@ For each .vtp file, prints one JSON object per line on stdout:
                        "min": .., "max": .., "nan_count": .., "first": [tuple 0]}},
      "bounds": [xmin, xmax, ymin, ymax, zmin, zmax]}
 
-Entries read through a .pvd also carry "time" and "part". min/max ignore NaN (null when the
+Entries read through a .pvd also carry "time", "part" and "name" (the block name, "" if none). min/max ignore NaN (null when the
 array is empty or all NaN); non-finite values in "first" are written as the strings "NaN",
 "Infinity" and "-Infinity" so the output stays strict JSON. "bounds" is null without points.
 
@@ -174,7 +174,7 @@ def read_vtp(path, messages):
 
 
 def pvd_entries(path):
-    """(time, part, absolute file) for each <DataSet>; files are relative to the .pvd."""
+    """(time, part, name, absolute file) for each <DataSet>; files are relative to the .pvd."""
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as e:
@@ -192,7 +192,8 @@ def pvd_entries(path):
             part = int(ds.get("part", "0"))
         except ValueError as e:
             raise ReadError(f"bad <DataSet> attribute: {e}") from e
-        entries.append((time, part, os.path.normpath(os.path.join(base, file))))
+        name = ds.get("name", "")
+        entries.append((time, part, name, os.path.normpath(os.path.join(base, file))))
     return entries
 
 
@@ -222,8 +223,8 @@ def main(argv):
                 print(f"read_vtk.py: {arg}: {e}", file=sys.stderr)
                 failed += 1
                 continue
-            for time, part, file in entries:
-                emit(file, {"time": time, "part": part})
+            for time, part, name, file in entries:
+                emit(file, {"time": time, "part": part, "name": name})
         else:
             emit(arg, {})
     return 1 if failed else 0

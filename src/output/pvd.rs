@@ -93,9 +93,10 @@ impl PvdCollection {
             }
             // `{:e}` is the shortest representation that parses back to the same f64.
             s.push_str(&format!(
-                "    <DataSet timestep=\"{:e}\" group=\"\" part=\"{}\" file=\"{}\"/>\n",
+                "    <DataSet timestep=\"{:e}\" group=\"\" part=\"{}\" name=\"{}\" file=\"{}\"/>\n",
                 e.time,
                 e.part,
+                xml_escape(&block_name(&e.file)),
                 xml_escape(&e.file)
             ));
         }
@@ -106,6 +107,17 @@ impl PvdCollection {
     /// Rewrites the whole `.pvd` file atomically.
     pub fn write(&self) -> io::Result<()> {
         write_atomic(&self.path, self.to_xml()?.as_bytes())
+    }
+}
+
+/// The name ParaView shows for a frame file's block: the file name without its folder,
+/// extension and `_NNNNNN` frame number (`membrane_000012.vtu` → `membrane`).
+pub fn block_name(file: &str) -> String {
+    let base = file.rsplit('/').next().unwrap_or(file);
+    let stem = base.split_once('.').map_or(base, |(s, _)| s);
+    match stem.rsplit_once('_') {
+        Some((name, n)) if !name.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => name.into(),
+        _ => stem.into(),
     }
 }
 
@@ -160,6 +172,14 @@ fn xml_unescape(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn block_names_drop_folder_extension_and_frame_number() {
+        assert_eq!(block_name("liquid_000012.vtp"), "liquid");
+        assert_eq!(block_name("frames/my_shell_000000.vtu"), "my_shell");
+        assert_eq!(block_name("walls.vtp"), "walls");
+        assert_eq!(block_name("_000001.vtp"), "_000001");
+    }
 
     #[test]
     fn round_trips_through_load() {

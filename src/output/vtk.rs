@@ -33,13 +33,20 @@ pub enum Field<'a> {
     Vector { name: &'a str, data: &'a [[f64; 3]] },
 }
 
-/// Element type of a scalar field; maps to the VTK types Float64, Int32 and UInt64.
+/// Element type of a scalar field; maps to the VTK types Float64, Int32, UInt64 and UInt8.
 #[derive(Debug, Clone, Copy)]
 pub enum FieldData<'a> {
     F64(&'a [f64]),
     I32(&'a [i32]),
     U64(&'a [u64]),
+    /// VTK's ghost flags (`vtkGhostType`) must be UInt8.
+    U8(&'a [u8]),
 }
+
+/// Name and flag of VTK's ghost array: a cell whose `vtkGhostType` has this bit set is hidden
+/// by ParaView without a filter (vtkDataSetAttributes::HIDDENCELL).
+pub const GHOST_ARRAY: &str = "vtkGhostType";
+pub const HIDDEN_CELL: u8 = 32;
 
 impl FieldData<'_> {
     fn len(&self) -> usize {
@@ -47,6 +54,7 @@ impl FieldData<'_> {
             FieldData::F64(d) => d.len(),
             FieldData::I32(d) => d.len(),
             FieldData::U64(d) => d.len(),
+            FieldData::U8(d) => d.len(),
         }
     }
 
@@ -55,6 +63,7 @@ impl FieldData<'_> {
             FieldData::F64(_) => "Float64",
             FieldData::I32(_) => "Int32",
             FieldData::U64(_) => "UInt64",
+            FieldData::U8(_) => "UInt8",
         }
     }
 
@@ -63,6 +72,7 @@ impl FieldData<'_> {
             FieldData::F64(d) => d.iter().flat_map(|v| v.to_le_bytes()).collect(),
             FieldData::I32(d) => d.iter().flat_map(|v| v.to_le_bytes()).collect(),
             FieldData::U64(d) => d.iter().flat_map(|v| v.to_le_bytes()).collect(),
+            FieldData::U8(d) => d.to_vec(),
         }
     }
 }

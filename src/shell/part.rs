@@ -11,7 +11,9 @@ use super::mesh::Mesh;
 use super::point::{DamagedPoint, DamagedState, ElasticPoint, PlasticPoint, PointModel};
 use super::quad4::{self, Formulation};
 use crate::material::{DamageState, Elastic, Lemaitre, PointState, VonMises};
-use crate::output::vtk::{Field, FieldData, QuadMesh, write_unstructured};
+use crate::output::vtk::{
+    Field, FieldData, GHOST_ARRAY, HIDDEN_CELL, QuadMesh, write_unstructured,
+};
 use crate::scene::schema::{PressureLoad, Probe, ShellBoundary};
 use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
 
@@ -38,7 +40,7 @@ impl ShellModel {
     }
 }
 
-/// When an element is removed (DESIGN.md §4.2). A point has failed when D ≥ D_c.
+/// When an element is removed (docs/shell.md). A point has failed when D ≥ D_c.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Erosion {
     Never,
@@ -787,6 +789,11 @@ impl ShellPart {
             }
         }
         let eroded: Vec<i32> = self.eroded.iter().map(|&b| b as i32).collect();
+        let ghost: Vec<u8> = self
+            .eroded
+            .iter()
+            .map(|&b| if b { HIDDEN_CELL } else { 0 })
+            .collect();
         let mut mesh = QuadMesh {
             points: &self.x,
             quads: &self.quads,
@@ -823,10 +830,15 @@ impl ShellPart {
                 },
             ],
         };
-        if self.erosion != Erosion::Never {
+        if self.erosion != Erosion::Never || self.eroded.iter().any(|&b| b) {
             mesh.cell_fields.push(Field::Scalar {
                 name: "eroded",
                 data: FieldData::I32(&eroded),
+            });
+            // Eroded elements (and cut holes) are hidden by default; `eroded` shows them.
+            mesh.cell_fields.push(Field::Scalar {
+                name: GHOST_ARRAY,
+                data: FieldData::U8(&ghost),
             });
         }
         for (name, data) in layer_names.iter().zip(&layer_data) {

@@ -501,12 +501,12 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
         let liquid = format!("liquid_{frame:06}.vtp");
         self.liquid_cloud_write(&dir.join(&liquid), None)?;
         let mut files = vec![liquid];
-        if !self.wall.is_empty() && (frame == 0 || self.walls_move) {
+        // Wall pressure and density are extrapolated from the liquid at every step, so a
+        // frame that reused an earlier wall file would show stale values.
+        if !self.wall.is_empty() {
             let walls = format!("walls_{frame:06}.vtp");
             self.wall_cloud_write(&dir.join(&walls))?;
             files.push(walls);
-        } else if !self.wall.is_empty() {
-            files.push("walls_000000.vtp".into());
         }
         Ok(files)
     }

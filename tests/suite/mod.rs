@@ -14,6 +14,7 @@ mod material;
 mod membrane;
 mod neighbours;
 mod output_files;
+mod paraview;
 mod peri;
 mod peri_part;
 mod poiseuille;

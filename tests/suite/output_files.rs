@@ -136,6 +136,7 @@ fn frames_and_series_read_back() {
 
     let mut last_time = f64::NEG_INFINITY;
     let mut liquid_times = Vec::new();
+    let mut wall_files = std::collections::HashSet::new();
     for f in &frames {
         let file = f.str_at("file");
         let time = f.num_at("time");
@@ -173,9 +174,13 @@ fn frames_and_series_read_back() {
         if !base.starts_with("liquid_") {
             assert!(base.starts_with("walls_"), "unexpected frame file {file}");
             assert_eq!(f.num_at("part"), 1.0, "{file}");
+            assert_eq!(f.str_at("name"), "walls", "{file}: block name");
+            // Extrapolated wall fields change every step: each frame has its own wall file.
+            assert!(wall_files.insert(base.to_string()), "{file} listed twice");
             continue;
         }
         assert_eq!(f.num_at("part"), 0.0, "{file}");
+        assert_eq!(f.str_at("name"), "liquid", "{file}: block name");
         assert_eq!(
             points, n_liquid as f64,
             "{file}: one point per liquid particle"
@@ -211,6 +216,7 @@ fn frames_and_series_read_back() {
         "frame times must increase: {liquid_times:?}"
     );
     assert_eq!(liquid_times.len(), summary.frames);
+    assert_eq!(wall_files.len(), summary.frames, "a wall file per frame");
 
     // globals.csv: the documented columns first (later additions go after them, so scripts
     // indexing columns keep working), a row per sample, mass conserved.
@@ -252,7 +258,7 @@ fn frames_and_series_read_back() {
 
 /// Just enough JSON for read_vtk.py's lines.
 #[derive(Debug, Clone, PartialEq)]
-enum Json {
+pub(super) enum Json {
     Null,
     Bool(bool),
     Num(f64),
@@ -262,7 +268,7 @@ enum Json {
 }
 
 impl Json {
-    fn parse(text: &str) -> Result<Json, String> {
+    pub(super) fn parse(text: &str) -> Result<Json, String> {
         let mut p = JsonParser {
             s: text.as_bytes(),
             i: 0,
@@ -275,21 +281,21 @@ impl Json {
         Ok(v)
     }
 
-    fn get(&self, key: &str) -> Option<&Json> {
+    pub(super) fn get(&self, key: &str) -> Option<&Json> {
         match self {
             Json::Obj(kv) => kv.iter().find(|(k, _)| k == key).map(|(_, v)| v),
             _ => None,
         }
     }
 
-    fn num(&self) -> Option<f64> {
+    pub(super) fn num(&self) -> Option<f64> {
         match self {
             Json::Num(x) => Some(*x),
             _ => None,
         }
     }
 
-    fn array(&self) -> Option<&[Json]> {
+    pub(super) fn array(&self) -> Option<&[Json]> {
         match self {
             Json::Arr(a) => Some(a),
             _ => None,
@@ -297,14 +303,14 @@ impl Json {
     }
 
     #[track_caller]
-    fn num_at(&self, key: &str) -> f64 {
+    pub(super) fn num_at(&self, key: &str) -> f64 {
         self.get(key)
             .and_then(Json::num)
             .unwrap_or_else(|| panic!("no number `{key}` in {self:?}"))
     }
 
     #[track_caller]
-    fn str_at(&self, key: &str) -> &str {
+    pub(super) fn str_at(&self, key: &str) -> &str {
         match self.get(key) {
             Some(Json::Str(s)) => s,
             _ => panic!("no string `{key}` in {self:?}"),
