@@ -10,11 +10,23 @@ use clap::{Parser, Subcommand};
 use rupture::scene;
 use rupture::sim::Simulation;
 
+/// The version with the commit it was built from (`unknown` outside a git checkout).
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (commit ",
+    env!("RUPTURE_COMMIT"),
+    ")"
+);
+
 #[derive(Parser)]
 #[command(
     name = "rupture",
-    version,
-    about = "Explicit dynamics for fluid–structure interaction with fracture"
+    version = VERSION,
+    about = "Explicit dynamics for fluid–structure interaction with fracture",
+    after_help = "Exit status: 0 success; 1 a bad scene, a failed or interrupted run, any other \
+                  error; 2 a usage error (unknown option, missing argument).\n\
+                  Start with `rupture template sph > my.toml`, `rupture check my.toml`, \
+                  `rupture run my.toml`; `rupture keys` lists every scene key."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -23,32 +35,75 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scene.
+    /// Run a scene: frames, probes.csv, globals.csv, scene.toml (the scene as run) and run.log
+    /// in the output folder.
+    #[command(after_help = "Examples:\n  \
+        rupture run inputs/dam_break_2d.toml\n  \
+        rupture run inputs/dam_break_2d.toml --set run.end_time=0.5 --out out/short -q\n  \
+        rupture run inputs/dam_break_2d.toml --threads 2\n  \
+        rupture run inputs/dam_break_2d.toml --restart out/dam_break_2d/checkpoint.bin")]
     Run {
+        /// The scene file (TOML); `rupture template KIND` prints a starter.
         scene: PathBuf,
         /// Output folder (default: [output] dir, else out/<scene name>).
-        #[arg(long)]
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Override a scene key, e.g. --set run.end_time=0.5 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// Continue from a checkpoint written by an earlier run of the same scene.
-        #[arg(long)]
+        #[arg(long, value_name = "FILE")]
         restart: Option<PathBuf>,
-        /// No progress output.
+        /// Worker threads (default: run.threads of the scene; 0 uses every core).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Print nothing but errors (run.log still gets everything).
         #[arg(long, short)]
         quiet: bool,
     },
-    /// Validate a scene and print what it would build, without running it.
+    /// Validate a scene and print what it would build and what that costs, without running it.
+    #[command(after_help = "Examples:\n  \
+        rupture check inputs/membrane_rupture.toml\n  \
+        rupture check inputs/dam_break_2d.toml --set sph.spacing=0.01")]
     Check {
+        /// The scene file (TOML).
         scene: PathBuf,
+        /// Override a scene key, e.g. --set run.end_time=0.5 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
-    /// Version, features and threads.
+    /// Version (with the commit), models, threads and build type.
+    #[command(after_help = "Example:\n  rupture info")]
     Info,
+    /// Every scene key with its type, unit, default and limits, read from the code's own key
+    /// tables; with TABLE (run, sph, output, material, part, interaction, probe, reference)
+    /// and KIND, only that one.
+    #[command(after_help = "Examples:\n  \
+        rupture keys\n  \
+        rupture keys part shell\n  \
+        rupture keys material von_mises\n  \
+        rupture keys run")]
+    Keys {
+        /// A table: run, sph, output, material, part, interaction, probe or reference.
+        table: Option<String>,
+        /// A kind of that table, e.g. sph, walls, shell, peri for `part`.
+        kind: Option<String>,
+    },
+    /// Print a commented starter scene: sph, shell, peri or fsi.
+    #[command(after_help = "Examples:\n  \
+        rupture template sph > dam_break.toml && rupture run dam_break.toml\n  \
+        rupture template fsi")]
+    Template {
+        /// sph (2-D dam break), shell (plate under pressure), peri (PD membrane), fsi (water
+        /// on a plate).
+        kind: String,
+    },
     /// Run a scene at several resolutions: error against its [[reference]] data vs wall time;
     /// with --case, a built-in study instead of a scene.
+    #[command(after_help = "Examples:\n  \
+        rupture convergence inputs/dam_break_2d.toml --levels 3\n  \
+        rupture convergence --case hencky\n  \
+        rupture convergence inputs/membrane_rupture.toml --grid centre.z --levels 2")]
     Convergence {
         /// The scene (not with --case).
         scene: Option<PathBuf>,
@@ -62,17 +117,24 @@ enum Command {
         /// Spacing ratio between levels (scenes only; default 2).
         #[arg(long)]
         ratio: Option<f64>,
-        /// Particle spacing × element size grid (the seed's Table 4) instead of a reference
-        /// error: the peak of this probe column per run (e.g. centre.z).
-        #[arg(long)]
+        /// Particle spacing × element size grid (the membrane-rupture study's Table 4) instead
+        /// of a reference error: the peak of this probe column per run (e.g. centre.z).
+        #[arg(long, value_name = "COLUMN")]
         grid: Option<String>,
-        #[arg(long)]
+        /// Output folder (default: out/convergence_<scene name>).
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Override a scene key at every level, e.g. --set run.end_time=0.5 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
     /// Run a parameter scan: every point of a grid over scene keys (resumable).
+    #[command(after_help = "Examples:\n  \
+        rupture scan inputs/scans/membrane_scan.toml\n  \
+        rupture scan inputs/scans/membrane_scan.toml --emit-jobs > jobs.txt\n  \
+        rupture scan inputs/scans/membrane_scan.toml --collect")]
     Scan {
+        /// The scan file (TOML): a scene, axes over its keys, results to keep.
         scan: PathBuf,
         /// Output folder (default: the scan's `out`, else out/<scan name>).
         #[arg(long)]
@@ -88,6 +150,10 @@ enum Command {
     /// with --shell, shell element-updates/s instead (one-point and 2×2 quads, elastic and
     /// plastic plates); with --peri,
     /// peridynamics bond-updates/s.
+    #[command(after_help = "Examples:\n  \
+        rupture bench --particles 100000\n  \
+        rupture bench --shell --threads 1\n  \
+        rupture bench --coupled --particles 250000 --steps 10")]
     Bench {
         /// Liquid particles (approximate).
         #[arg(long, default_value_t = 100_000)]
@@ -142,12 +208,18 @@ fn dispatch(cmd: Command) -> Result<()> {
             out,
             set,
             restart,
+            threads,
             quiet,
         } => {
             let scene = scene::load(&path, &set)?;
             let out_dir = out.unwrap_or_else(|| scene::default_out_dir(&scene));
-            let pool = pool(scene.run.threads)?;
-            pool.install(|| run(&scene, out_dir, restart, !quiet))
+            let pool = pool(threads.unwrap_or(scene.run.threads))?;
+            let invocation = Invocation {
+                scene: path,
+                set,
+                out: out_dir.clone(),
+            };
+            pool.install(|| run(&scene, &invocation, restart, !quiet))
         }
         Command::Check { scene: path, set } => {
             let scene = scene::load(&path, &set)?;
@@ -155,16 +227,18 @@ fn dispatch(cmd: Command) -> Result<()> {
             let pool = pool(scene.run.threads)?;
             pool.install(|| -> Result<()> {
                 sim.initialise()?;
-                print_plan(&scene, &sim);
+                print!("{}", plan_text(&scene, &sim));
                 Ok(())
             })?;
             println!("scene is valid: {}", path.display());
             Ok(())
         }
         Command::Info => {
-            println!("rupture {}", env!("CARGO_PKG_VERSION"));
+            println!("rupture {VERSION}");
             println!(
-                "models: weakly-compressible SPH (2-D, 3-D; cubic spline, Wendland C2; linear and Tait EOS)"
+                "models: weakly-compressible SPH (2-D, 3-D; cubic spline, Wendland C2; linear and Tait EOS); \
+                 shells (Belytschko–Lin–Tsay, 2×2 MITC4; elastic, von Mises, Lemaitre damage, erosion); \
+                 bond-based peridynamics; particle–facet contact (Lagrange, penalty)"
             );
             println!("threads available: {}", rayon::current_num_threads());
             println!(
@@ -174,6 +248,24 @@ fn dispatch(cmd: Command) -> Result<()> {
                 } else {
                     "release"
                 }
+            );
+            Ok(())
+        }
+        Command::Keys { table, kind } => {
+            let sections = scene::keys::select(table.as_deref(), kind.as_deref())
+                .map_err(anyhow::Error::msg)?;
+            for (i, s) in sections.iter().enumerate() {
+                if i > 0 {
+                    println!();
+                }
+                print!("{}", s.render());
+            }
+            Ok(())
+        }
+        Command::Template { kind } => {
+            print!(
+                "{}",
+                scene::templates::template(&kind).map_err(anyhow::Error::msg)?
             );
             Ok(())
         }
@@ -318,9 +410,69 @@ fn case_convergence(
     Ok(())
 }
 
-fn print_plan(scene: &scene::Scene, sim: &Simulation) {
-    println!("scene {} ({}-D)", scene.file, scene.run.dimension);
-    println!("parts and interactions built:");
+/// What `rupture run` was asked, to write the scene as run and the command that continues it.
+struct Invocation {
+    scene: PathBuf,
+    set: Vec<String>,
+    out: PathBuf,
+}
+
+impl Invocation {
+    /// `rupture run SCENE --out DIR [--set K=V]... --restart CHECKPOINT`, shell-quoted.
+    fn restart_command(&self, checkpoint: &std::path::Path) -> String {
+        let mut words = vec![
+            "rupture".to_string(),
+            "run".into(),
+            quote(&self.scene.display().to_string()),
+            "--out".into(),
+            quote(&self.out.display().to_string()),
+        ];
+        for s in &self.set {
+            words.push("--set".into());
+            words.push(quote(s));
+        }
+        words.push("--restart".into());
+        words.push(quote(&checkpoint.display().to_string()));
+        words.join(" ")
+    }
+}
+
+/// Single-quotes a word for a POSIX shell when it holds anything but plain characters.
+fn quote(word: &str) -> String {
+    if !word.is_empty()
+        && word
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
+    {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
+}
+
+/// Lines for the terminal (unless quiet) and for `run.log` (always).
+struct Log {
+    file: Option<std::fs::File>,
+    echo: bool,
+}
+
+impl Log {
+    fn say(&mut self, text: &str) {
+        use std::io::Write as _;
+        if self.echo {
+            print!("{text}");
+        }
+        if let Some(f) = &mut self.file {
+            let _ = f.write_all(text.as_bytes());
+        }
+    }
+}
+
+fn plan_text(scene: &scene::Scene, sim: &Simulation) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(s, "scene {} ({}-D)", scene.file, scene.run.dimension);
+    let _ = writeln!(s, "parts and interactions built:");
     for p in &sim.parts {
         for d in p.describe() {
             let unit = if d.kind == "shell" {
@@ -328,7 +480,8 @@ fn print_plan(scene: &scene::Scene, sim: &Simulation) {
             } else {
                 "particles"
             };
-            println!(
+            let _ = writeln!(
+                s,
                 "  {:<16} {:<8} {:>10} {unit}  {}",
                 d.name, d.kind, d.count, d.detail
             );
@@ -337,45 +490,100 @@ fn print_plan(scene: &scene::Scene, sim: &Simulation) {
     for it in &scene.interactions {
         match it {
             scene::schema::Interaction::Gravity(g) => {
-                println!(
+                let _ = writeln!(
+                    s,
                     "  gravity          body     acceleration {:?} m/s² on {}",
                     g.acceleration,
                     g.parts
                         .as_ref()
                         .map_or("every SPH and shell part".to_string(), |p| p.join(", "))
-                )
+                );
             }
-            scene::schema::Interaction::Contact(c) => println!(
-                "  contact          {:?}  {} (liquid particles) against {} (facets, both faces), {} sweeps",
-                c.method, c.between[0], c.between[1], c.iterations
-            ),
+            scene::schema::Interaction::Contact(c) => {
+                let _ = writeln!(
+                    s,
+                    "  contact          {:?}  {} (liquid particles) against {} (facets, both faces), {} sweeps",
+                    c.method, c.between[0], c.between[1], c.iterations
+                );
+            }
         }
     }
     let dt = sim.dt();
     let steps = (scene.run.end_time / dt).ceil();
-    println!(
+    let _ = writeln!(
+        s,
         "stable step: {dt:.4e} s (cfl {}); about {steps:.0} steps to t = {} s",
         scene.run.cfl, scene.run.end_time
     );
-    println!(
+    let _ = writeln!(
+        s,
         "memory: about {:.1} MiB; work: about {:.3e} particle-steps",
         sim.memory_bytes() as f64 / (1024.0 * 1024.0),
         steps * sim.item_count() as f64
     );
-    println!(
+    let _ = writeln!(
+        s,
         "frames every {} s ({} frames); probes every {} s",
         scene.run.output_interval,
         (scene.run.end_time / scene.run.output_interval).floor() as u64 + 1,
         sim.probe_interval
     );
+    s
+}
+
+/// `scene.toml` in the output folder: the scene with its overrides applied, runnable as it is.
+fn write_scene_as_run(inv: &Invocation) -> Result<()> {
+    let text = std::fs::read_to_string(&inv.scene)
+        .with_context(|| format!("reading {}", inv.scene.display()))?;
+    let file = inv.scene.display().to_string();
+    let resolved = scene::load::resolved_toml(&file, &text, &inv.set)?;
+    let mut head = format!(
+        "# The scene as run by rupture {VERSION}: {file}{}\n",
+        if inv.set.is_empty() {
+            String::new()
+        } else {
+            " with".into()
+        }
+    );
+    for s in &inv.set {
+        head.push_str(&format!("#   --set {s}\n"));
+    }
+    head.push_str(
+        "# Comments of the original are not kept; a file path in it (mesh.gmsh) is relative to\n\
+         # the original scene's folder.\n\n",
+    );
+    std::fs::create_dir_all(&inv.out)
+        .with_context(|| format!("creating the output folder {}", inv.out.display()))?;
+    std::fs::write(inv.out.join("scene.toml"), head + &resolved)
+        .with_context(|| format!("writing {}", inv.out.join("scene.toml").display()))
 }
 
 fn run(
     scene: &scene::Scene,
-    out_dir: PathBuf,
+    inv: &Invocation,
     restart: Option<PathBuf>,
     progress: bool,
 ) -> Result<()> {
+    let out_dir = inv.out.clone();
+    write_scene_as_run(inv)?;
+    // A restarted run appends to the log of the run it continues.
+    let log_file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(restart.is_some())
+        .write(true)
+        .truncate(restart.is_none())
+        .open(out_dir.join("run.log"))
+        .with_context(|| format!("opening {}", out_dir.join("run.log").display()))?;
+    let mut log = Log {
+        file: Some(log_file),
+        echo: progress,
+    };
+    let args: Vec<String> = std::env::args().collect();
+    log.say(&format!(
+        "rupture {VERSION}\ncommand: {}\nthreads: {}\n",
+        args.iter().map(|a| quote(a)).collect::<Vec<_>>().join(" "),
+        rayon::current_num_threads()
+    ));
     let mut sim = scene::build(scene, out_dir.clone());
     sim.progress = progress;
     let flag = sim.interrupt.clone();
@@ -387,17 +595,27 @@ fn run(
     });
     if let Some(ck) = &restart {
         sim.restore(ck)?;
-        eprintln!("restarted from {} at t = {:e} s", ck.display(), sim.time());
+        let msg = format!(
+            "restarted from {} at t = {:e} s\n",
+            ck.display(),
+            sim.time()
+        );
+        eprint!("{msg}");
+        if let Some(f) = &mut log.file {
+            use std::io::Write as _;
+            let _ = f.write_all(msg.as_bytes());
+        }
     } else {
         sim.initialise()?;
     }
-    if progress {
-        print_plan(scene, &sim);
-        println!("output: {}", out_dir.display());
-    }
+    log.say(&plan_text(scene, &sim));
+    log.say(&format!("output: {}\n", out_dir.display()));
     match sim.run() {
         Ok(s) => {
-            println!(
+            use std::fmt::Write as _;
+            let mut text = String::new();
+            let _ = writeln!(
+                text,
                 "done: t = {:.6e} s in {} steps, {:.2} s wall, {:.3e} particle-steps/s, {} frames",
                 s.time,
                 s.steps,
@@ -405,21 +623,35 @@ fn run(
                 s.item_steps as f64 / s.wall.as_secs_f64().max(1e-9),
                 s.frames
             );
-            println!("wall time per phase:");
+            let _ = writeln!(text, "wall time per phase:");
             let total = s.wall.as_secs_f64().max(1e-9);
             for (name, d) in s.timers.rows() {
-                println!(
+                let _ = writeln!(
+                    text,
                     "  {name:<20} {:>9.3} s  {:>5.1} %",
                     d.as_secs_f64(),
                     100.0 * d.as_secs_f64() / total
                 );
             }
-            println!(
-                "output: {}/frames.pvd (open in ParaView), probes.csv, globals.csv",
+            let _ = writeln!(
+                text,
+                "output: {}/frames.pvd (open in ParaView), probes.csv, globals.csv, scene.toml, run.log",
                 out_dir.display()
             );
+            log.say(&text);
             Ok(())
         }
-        Err(e) => Err(e.into()),
+        Err(e) => {
+            let hint = match &e {
+                rupture::sim::RunError::Interrupted { checkpoint, .. } => {
+                    format!("\n  continue with: {}", inv.restart_command(checkpoint))
+                }
+                _ => String::new(),
+            };
+            let e = anyhow::anyhow!("{e}{hint}");
+            log.echo = false;
+            log.say(&format!("error: {e:#}\n"));
+            Err(e)
+        }
     }
 }

@@ -29,7 +29,12 @@ pub struct SceneError {
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}: ", self.file, self.line, self.col)?;
+        // Line 0: about the file as a whole (not found) or a command-line override.
+        if self.line == 0 {
+            write!(f, "{}: ", self.file)?;
+        } else {
+            write!(f, "{}:{}:{}: ", self.file, self.line, self.col)?;
+        }
         if let Some(p) = &self.path
             && !p.0.is_empty()
         {
@@ -87,20 +92,21 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
         line: 0,
         col: 0,
         path: None,
-        message: format!("cannot read the scene: {e}"),
+        message: if e.kind() == std::io::ErrorKind::NotFound {
+            "cannot read the scene: file not found".to_string()
+        } else {
+            format!("cannot read the scene: {e}")
+        },
         fix: "give the path of an existing scene file, e.g. inputs/dam_break_2d.toml".into(),
         from_override: None,
     })?;
     parse(&file, &text, overrides)
 }
 
-/// Parses and validates scene text; `file` names it in messages.
-pub fn parse(file: &str, text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
-    let mut src = Source {
-        file,
-        text,
-        overrides: Vec::new(),
-    };
+/// The scene file's table with the `--set` overrides applied, each recorded in `src` so that
+/// later errors can name the override a value came from.
+fn with_overrides(src: &mut Source, overrides: &[String]) -> Result<toml::Table, SceneError> {
+    let (file, text) = (src.file, src.text);
     let mut root: toml::Table = toml::from_str(text).map_err(|e| {
         let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         SceneError {
@@ -131,6 +137,37 @@ pub fn parse(file: &str, text: &str, overrides: &[String]) -> Result<Scene, Scen
         overrides::apply(&mut root, &path, value).map_err(bad)?;
         src.overrides.push((path, spec.clone()));
     }
+    Ok(root)
+}
+
+/// The scene as it runs: the file's keys with the overrides applied, as TOML text (comments
+/// and layout of the file are not kept). Fails as [`parse`] does on bad syntax or overrides.
+pub fn resolved_toml(file: &str, text: &str, overrides: &[String]) -> Result<String, SceneError> {
+    let mut src = Source {
+        file,
+        text,
+        overrides: Vec::new(),
+    };
+    let root = with_overrides(&mut src, overrides)?;
+    toml::to_string(&root).map_err(|e| SceneError {
+        file: file.to_string(),
+        line: 0,
+        col: 0,
+        path: None,
+        message: format!("cannot write the scene back as TOML: {e}"),
+        fix: "report this scene: every scene that loads should write back".into(),
+        from_override: None,
+    })
+}
+
+/// Parses and validates scene text; `file` names it in messages.
+pub fn parse(file: &str, text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+    let mut src = Source {
+        file,
+        text,
+        overrides: Vec::new(),
+    };
+    let root = with_overrides(&mut src, overrides)?;
     let scene = from_table(&src, root)?;
     validate::validate(&src, &scene)?;
     Ok(scene)

@@ -1,9 +1,11 @@
 //! The input: a typed TOML scene, validated with file:line:col errors, `--set` overrides.
 
 pub mod keypath;
+pub mod keys;
 pub mod load;
 pub mod overrides;
 pub mod schema;
+pub mod templates;
 pub mod validate;
 
 pub use load::{SceneError, load, parse};

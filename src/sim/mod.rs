@@ -24,7 +24,7 @@ pub enum RunError {
         message: String,
         files: Vec<String>,
     },
-    #[error("interrupted at t = {time:e} s (step {step}); checkpoint written to {}\n  continue with: rupture run SCENE --restart {}", checkpoint.display(), checkpoint.display())]
+    #[error("interrupted at t = {time:e} s (step {step}); checkpoint written to {}", checkpoint.display())]
     Interrupted {
         time: f64,
         step: u64,

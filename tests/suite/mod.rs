@@ -2,6 +2,7 @@ pub mod common;
 
 mod acoustic;
 mod cli;
+mod cli_usage;
 mod compression;
 mod contact;
 mod coupling;
