@@ -430,3 +430,95 @@ pub fn coupled_channel(particles: usize, steps: usize) -> Result<CoupledReport> 
         phases: phases(&sim),
     })
 }
+
+/// The turbulent-channel fluid of the grid pathway: Re_b = 5600 on the full height 2h,
+/// domain 4πh × 2πh × 2h with wall-clustered cells, the flow rate held, started from the
+/// tripped laminar profile.
+pub fn grid_channel(cells: [usize; 3]) -> crate::grid::Fluid {
+    use crate::grid::{Boundaries, Config, Fluid, Forcing, Wall, YBoundary};
+    let pi = std::f64::consts::PI;
+    let mut f = Fluid::new(Config {
+        cells,
+        length: [4.0 * pi, 2.0 * pi, 2.0],
+        stretching: 1.5,
+        nu: 2.0 / 5600.0,
+        boundaries: Boundaries {
+            y: YBoundary::Periodic,
+            z: [Wall::NoSlip([0.0, 0.0]); 2],
+        },
+        forcing: Forcing::FlowRate(1.0),
+        cfl: 0.95,
+    });
+    f.set_velocity(|[x, y, z]| {
+        let e = z * (2.0 - z);
+        [
+            1.5 * e + 0.3 * e * (2.0 * y).sin() * (0.5 * x).cos(),
+            0.3 * e * (0.5 * x).sin() * (pi * z).sin(),
+            0.3 * e * (2.0 * y).cos() * (0.5 * x).sin(),
+        ]
+    });
+    f
+}
+
+/// What `rupture bench --grid` measures.
+pub struct GridReport {
+    pub cells: [usize; 3],
+    pub steps: usize,
+    pub threads: usize,
+    pub seconds_per_step: f64,
+    pub bytes_per_cell: f64,
+    pub tendency: f64,
+    pub poisson: f64,
+    pub correction: f64,
+}
+
+impl fmt::Display for GridReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let [nx, ny, nz] = self.cells;
+        let n = (nx * ny * nz) as f64;
+        let per = |s: f64| s / self.steps as f64;
+        writeln!(
+            f,
+            "grid fluid {nx}×{ny}×{nz} = {:.3e} cells, {} RK3 steps on {} threads",
+            n, self.steps, self.threads
+        )?;
+        writeln!(f, "  time per RK3 step:  {:.4} s", self.seconds_per_step)?;
+        writeln!(
+            f,
+            "  cell-updates/s:     {:.3e} (cells × RK3 steps / s)",
+            n / self.seconds_per_step
+        )?;
+        writeln!(f, "  memory:             {:.1} B/cell", self.bytes_per_cell)?;
+        writeln!(
+            f,
+            "  per step: advection + diffusion {:.4} s, Poisson {:.4} s, correction {:.4} s",
+            per(self.tendency),
+            per(self.poisson),
+            per(self.correction)
+        )
+    }
+}
+
+/// Times `steps` RK3 steps (after one warm-up step) of [`grid_channel`].
+pub fn grid_step(cells: [usize; 3], steps: usize) -> GridReport {
+    let mut f = grid_channel(cells);
+    let dt = f.stable_dt();
+    f.step(dt);
+    f.times = Default::default();
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        f.step(dt);
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let n = (cells[0] * cells[1] * cells[2]) as f64;
+    GridReport {
+        cells,
+        steps,
+        threads: rayon::current_num_threads(),
+        seconds_per_step: wall / steps.max(1) as f64,
+        bytes_per_cell: f.memory_bytes() as f64 / n,
+        tendency: f.times.tendency.as_secs_f64(),
+        poisson: f.times.poisson.as_secs_f64(),
+        correction: f.times.correction.as_secs_f64(),
+    }
+}

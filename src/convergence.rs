@@ -94,9 +94,25 @@ pub fn study(
             _ => None,
         })
         .collect();
-    if sph_spacing.is_none() && shells.is_empty() {
+    // A grid fluid is refined along every axis with more than one cell.
+    let grids: Vec<(usize, Vec<usize>, f64)> = base
+        .parts
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| match p {
+            scene::schema::Part::GridFluid(g) => {
+                let longest = (0..3)
+                    .filter(|&k| g.cells[k] > 1)
+                    .map(|k| g.size[k] / g.cells[k] as f64)
+                    .fold(0.0, f64::max);
+                Some((i, g.cells.clone(), longest))
+            }
+            _ => None,
+        })
+        .collect();
+    if sph_spacing.is_none() && shells.is_empty() && grids.is_empty() {
         bail!(
-            "{}: the scene has neither [sph] nor a shell mesh to refine",
+            "{}: the scene has neither [sph] nor a shell mesh nor a grid fluid to refine",
             path.display()
         );
     }
@@ -117,15 +133,29 @@ pub fn study(
             let c = cells.map(|n| ((n as f64 / coarsen).round() as usize).max(1));
             set.push(format!("part[{i}].mesh.{kind}.cells=[{}, {}]", c[0], c[1]));
         }
+        for (i, cells, _) in &grids {
+            let c: Vec<usize> = cells
+                .iter()
+                .map(|&n| {
+                    if n > 1 {
+                        ((n as f64 / coarsen).round() as usize).max(2)
+                    } else {
+                        1
+                    }
+                })
+                .collect();
+            set.push(format!("part[{i}].cells=[{}, {}, {}]", c[0], c[1], c[2]));
+        }
         set.push("output.vtk=false".into());
-        // The level's size: the particle spacing, else the element size of the first shell.
-        let spacing = sph_spacing.map_or_else(
-            || {
-                let (_, _, cells, h) = shells[0];
-                h * cells[0] as f64 / ((cells[0] as f64 / coarsen).round().max(1.0))
-            },
-            |dx| dx * coarsen,
-        );
+        // The level's size: the particle spacing, else the element size of the first shell,
+        // else the largest cell of the first grid.
+        let spacing = if let Some(dx) = sph_spacing {
+            dx * coarsen
+        } else if let Some((_, _, cells, h)) = shells.first() {
+            h * cells[0] as f64 / ((cells[0] as f64 / coarsen).round().max(1.0))
+        } else {
+            grids[0].2 * coarsen
+        };
         let scene = scene::load(path, &set)?;
         let dir = out.join(format!("dx_{spacing:.4e}"));
         let mut sim = scene::build(&scene, dir);

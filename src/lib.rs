@@ -11,6 +11,7 @@ pub mod bench;
 pub mod contact;
 pub mod convergence;
 pub mod geom;
+pub mod grid;
 pub mod material;
 pub mod output;
 pub mod peri;

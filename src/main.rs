@@ -114,6 +114,13 @@ enum Command {
         /// with about --particles liquid particles.
         #[arg(long, conflicts_with_all = ["shell", "peri"])]
         coupled: bool,
+        /// Time RK3 steps of the grid fluid instead (turbulent channel): s per step,
+        /// cell-updates/s, B/cell and the phase split.
+        #[arg(long, conflicts_with_all = ["shell", "peri", "coupled"])]
+        grid: bool,
+        /// With --grid: cells along x, y, z.
+        #[arg(long, num_args = 3, default_values_t = [288, 144, 108])]
+        grid_cells: Vec<usize>,
     },
 }
 
@@ -260,8 +267,16 @@ fn dispatch(cmd: Command) -> Result<()> {
             peri,
             peri_particles,
             coupled,
+            grid,
+            grid_cells,
         } => {
             let pool = pool(threads)?;
+            if grid {
+                let c = [grid_cells[0], grid_cells[1], grid_cells[2]];
+                let r = pool.install(|| rupture::bench::grid_step(c, steps.max(1)));
+                print!("{r}");
+                return Ok(());
+            }
             if coupled {
                 let r = pool.install(|| rupture::bench::coupled_channel(particles, steps))?;
                 print!("{r}");
@@ -325,6 +340,8 @@ fn print_plan(scene: &scene::Scene, sim: &Simulation) {
         for d in p.describe() {
             let unit = if d.kind == "shell" {
                 "elements "
+            } else if d.kind == "grid" {
+                "cells    "
             } else {
                 "particles"
             };

@@ -312,6 +312,59 @@ pub(crate) fn xml_escape(text: &str) -> String {
     out
 }
 
+/// A rectilinear grid (VTK RectilinearGrid, `.vtr`) with cell fields: the node coordinates
+/// along each axis and one tuple per cell, x fastest.
+#[derive(Debug, Clone)]
+pub struct Rectilinear<'a> {
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub z: &'a [f64],
+    pub cell_fields: Vec<Field<'a>>,
+}
+
+impl Rectilinear<'_> {
+    fn cells(&self) -> usize {
+        (self.x.len() - 1) * (self.y.len() - 1) * (self.z.len() - 1)
+    }
+}
+
+/// Renders `grid` as a VTK XML RectilinearGrid document.
+pub fn rectilinear_xml(grid: &Rectilinear) -> Vec<u8> {
+    let (nx, ny, nz) = (grid.x.len() - 1, grid.y.len() - 1, grid.z.len() - 1);
+    let mut s = String::with_capacity(256 + grid.cells() * 12 * (1 + grid.cell_fields.len()));
+    s.push_str("<?xml version=\"1.0\"?>\n");
+    s.push_str(
+        "<VTKFile type=\"RectilinearGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
+         header_type=\"UInt64\">\n",
+    );
+    let _ = writeln!(
+        s,
+        "  <RectilinearGrid WholeExtent=\"0 {nx} 0 {ny} 0 {nz}\">"
+    );
+    let _ = writeln!(s, "    <Piece Extent=\"0 {nx} 0 {ny} 0 {nz}\">");
+    s.push_str("      <CellData>\n");
+    fields_xml(&mut s, &grid.cell_fields);
+    s.push_str("      </CellData>\n      <Coordinates>\n");
+    for (name, c) in [("x", grid.x), ("y", grid.y), ("z", grid.z)] {
+        let raw: Vec<u8> = c.iter().flat_map(|v| v.to_le_bytes()).collect();
+        data_array(&mut s, "Float64", name, 1, &raw);
+    }
+    s.push_str("      </Coordinates>\n    </Piece>\n  </RectilinearGrid>\n</VTKFile>\n");
+    s.into_bytes()
+}
+
+/// Checks one tuple per cell and writes `grid` to `path` atomically.
+pub fn write_rectilinear(path: &Path, grid: &Rectilinear) -> io::Result<()> {
+    let n = grid.cells();
+    if let Some(f) = grid.cell_fields.iter().find(|f| f.len() != n) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("field '{}' has {} values for {n} cells", f.name(), f.len()),
+        ));
+    }
+    write_atomic(path, &rectilinear_xml(grid))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -205,12 +205,13 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "part",
-        &["sph", "walls", "shell", "peri"],
+        &["sph", "walls", "shell", "peri", "grid_fluid"],
         |src, path, kind, v| {
             Ok(match kind {
                 "sph" => Part::Sph(typed(src, path, v)?),
                 "shell" => Part::Shell(typed(src, path, v)?),
                 "peri" => Part::Peri(typed(src, path, v)?),
+                "grid_fluid" => Part::GridFluid(typed(src, path, v)?),
                 _ => Part::Walls(typed(src, path, v)?),
             })
         },
@@ -238,6 +239,7 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
             "node_displacement",
             "shell_energy",
             "rupture",
+            "channel",
         ],
         |src, path, kind, v| {
             Ok(match kind {
@@ -245,6 +247,7 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
                 "node_displacement" => Probe::NodeDisplacement(typed(src, path, v)?),
                 "shell_energy" => Probe::ShellEnergy(typed(src, path, v)?),
                 "rupture" => Probe::Rupture(typed(src, path, v)?),
+                "channel" => Probe::Channel(typed(src, path, v)?),
                 "front" => Probe::Front(typed(src, path, v)?),
                 _ => Probe::WallForce(typed(src, path, v)?),
             })

@@ -21,6 +21,7 @@ pub fn build(scene: &Scene, out_dir: PathBuf) -> Simulation {
     }
     parts.extend(crate::shell::build(scene));
     parts.extend(crate::peri::part::build(scene));
+    parts.extend(crate::grid::part::build(scene));
     let mut sim = Simulation::new(scene, parts, out_dir);
     for it in &scene.interactions {
         if let schema::Interaction::Contact(c) = it {

@@ -836,12 +836,139 @@ fn default_peri_horizon() -> f64 {
     3.0
 }
 
+/// `[[part]]` with `kind = "grid_fluid"`: incompressible Navier–Stokes on a staggered grid,
+/// periodic along x, periodic or walled along y, walled along z (see README, "Grid fluid").
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridFluidPart {
+    pub name: String,
+    /// Cells along x, y, z.
+    pub cells: Vec<usize>,
+    /// Domain size along x, y, z [m]; the domain starts at the origin.
+    pub size: Vec<f64>,
+    /// tanh clustering of the z faces at both walls; 0 for uniform cells.
+    #[serde(default)]
+    pub stretching: f64,
+    /// Kinematic viscosity [m²/s] (or `reynolds`).
+    #[serde(default)]
+    pub viscosity: Option<f64>,
+    /// ν = velocity · length / value.
+    #[serde(default)]
+    pub reynolds: Option<ReynoldsSpec>,
+    /// Courant number of the CaNS step rule.
+    #[serde(default = "default_grid_cfl")]
+    pub cfl: f64,
+    /// Walls at y = 0 and y = size[1]; y is periodic if absent.
+    #[serde(default)]
+    pub y_walls: Option<Vec<GridWall>>,
+    /// Walls at z = 0 and z = size[2].
+    pub z_walls: Vec<GridWall>,
+    /// Bulk velocity held along x [m/s].
+    #[serde(default)]
+    pub flow_rate: Option<f64>,
+    /// Fixed kinematic mean pressure gradient −(1/ρ) dp/dx [m/s²].
+    #[serde(default)]
+    pub pressure_gradient: Option<f64>,
+    #[serde(default)]
+    pub initial: GridInitial,
+    /// Plane-averaged statistics over a time window; none if absent.
+    #[serde(default)]
+    pub statistics: Option<GridStatistics>,
+    /// Stop when max |∇·u| exceeds this multiple of U/Δ_min (U the largest velocity).
+    #[serde(default = "default_divergence_floor")]
+    pub max_divergence: f64,
+}
+
+fn default_grid_cfl() -> f64 {
+    0.95
+}
+
+fn default_divergence_floor() -> f64 {
+    1e-8
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReynoldsSpec {
+    pub value: f64,
+    /// [m/s]
+    pub velocity: f64,
+    /// [m]
+    pub length: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GridWallKind {
+    NoSlip,
+    FreeSlip,
+}
+
+/// One wall of a grid fluid.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridWall {
+    pub kind: GridWallKind,
+    /// Velocity of a no-slip wall [m/s], tangential (its normal component must be 0).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GridInitialKind {
+    #[default]
+    Rest,
+    Uniform,
+    Poiseuille,
+    TaylorGreen,
+    ChannelTrip,
+}
+
+/// The initial velocity (projected to be divergence-free).
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct GridInitial {
+    #[serde(default)]
+    pub kind: GridInitialKind,
+    /// `uniform`: the velocity [m/s].
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// `poiseuille`, `channel_trip`: the bulk velocity of the parabola [m/s]; default the
+    /// flow rate, else 1.
+    #[serde(default)]
+    pub bulk_velocity: Option<f64>,
+    /// `taylor_green`: peak velocity [m/s]; `channel_trip`: perturbation over the bulk
+    /// velocity.
+    #[serde(default)]
+    pub amplitude: Option<f64>,
+}
+
+/// Sampling of plane-averaged statistics.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridStatistics {
+    /// Start of the averaging window [s].
+    pub start: f64,
+    /// End of the window [s]; the end of the run if absent.
+    #[serde(default)]
+    pub end: Option<f64>,
+    /// Steps between samples.
+    #[serde(default = "default_stat_every")]
+    pub every: u64,
+}
+
+fn default_stat_every() -> u64 {
+    10
+}
+
 #[derive(Debug, Clone)]
 pub enum Part {
     Sph(SphPart),
     Walls(WallsPart),
     Shell(ShellPart),
     Peri(PeriPart),
+    GridFluid(GridFluidPart),
 }
 
 impl Part {
@@ -851,6 +978,7 @@ impl Part {
             Part::Walls(p) => &p.name,
             Part::Shell(p) => &p.name,
             Part::Peri(p) => &p.name,
+            Part::GridFluid(p) => &p.name,
         }
     }
 }
@@ -975,8 +1103,20 @@ pub struct RuptureProbe {
     pub part: String,
 }
 
+/// `[[probe]]` with `kind = "channel"`: bulk quantities of a grid fluid. Columns
+/// name.bulk_velocity [m/s], name.tau_lower, name.tau_upper (wall shear over density, m²/s²),
+/// name.re_tau (u_τ h/ν, h half the height), name.cf (2τ_w/U_b²), name.kinetic (½⟨|u|²⟩,
+/// m²/s²), name.max_divergence [1/s], name.dpdx (the forcing's −(1/ρ)dp/dx, m/s²).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelProbe {
+    pub name: String,
+    pub part: String,
+}
+
 #[derive(Debug, Clone)]
 pub enum Probe {
+    Channel(ChannelProbe),
     Point(PointProbe),
     Front(FrontProbe),
     WallForce(WallForceProbe),
@@ -994,6 +1134,7 @@ impl Probe {
             Probe::NodeDisplacement(p) => &p.name,
             Probe::ShellEnergy(p) => &p.name,
             Probe::Rupture(p) => &p.name,
+            Probe::Channel(p) => &p.name,
         }
     }
 

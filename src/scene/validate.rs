@@ -344,6 +344,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
             }
             Part::Shell(sh) => shell_part(src, s, &p, sh)?,
             Part::Peri(pp) => peri_part(src, s, &p, pp)?,
+            Part::GridFluid(g) => grid_part(src, s, &p, g)?,
         }
     }
 
@@ -474,6 +475,15 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 vector(src, &p.key("position"), &nd.position, 3)?;
             }
             Probe::ShellEnergy(se) => shell_named(src, s, &p.key("part"), &se.part)?,
+            Probe::Channel(c) => {
+                if !matches!(s.part(&c.part), Some(Part::GridFluid(_))) {
+                    return Err(src.error(
+                        &p.key("part"),
+                        format!("no grid_fluid part named `{}`", c.part),
+                        "name a part with kind = \"grid_fluid\"",
+                    ));
+                }
+            }
             Probe::Rupture(r) => {
                 if !matches!(s.part(&r.part), Some(Part::Shell(_) | Part::Peri(_))) {
                     return Err(src.error(
@@ -1240,3 +1250,248 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
 
 /// Most particles of a `lattice.box` (about 2 GB of families at δ = 3 dx).
 pub const PERI_BOX_CELLS: f64 = 2.0e6;
+
+/// Most cells of a grid fluid: about 110 B a cell, so 2·10⁸ cells need some 22 GB.
+pub const GRID_CELLS_MAX: usize = 200_000_000;
+
+fn grid_part(src: &Source, s: &Scene, p: &KeyPath, g: &GridFluidPart) -> Result<(), SceneError> {
+    use crate::grid::fluid::CFL_MAX;
+    if s.run.dimension != 3 {
+        return Err(src.error(
+            &KeyPath::default().key("run").key("dimension"),
+            "a grid fluid is 3-D (a 2-D flow is one cell thick along y)",
+            "set run.dimension = 3 and cells[1] = 1",
+        ));
+    }
+    if let Some(other) = s.parts.iter().find(|o| !matches!(o, Part::GridFluid(_))) {
+        return Err(src.error(
+            p,
+            format!(
+                "a grid fluid runs on its own for now; part `{}` is of another kind",
+                other.name()
+            ),
+            "put the grid fluid in a scene of its own",
+        ));
+    }
+    if s.parts
+        .iter()
+        .filter(|o| matches!(o, Part::GridFluid(_)))
+        .count()
+        > 1
+    {
+        return Err(src.error(p, "a second grid fluid", "keep one grid_fluid part"));
+    }
+    if g.cells.len() != 3 {
+        return Err(src.error(
+            &p.key("cells"),
+            format!("{} numbers; cells are [nx, ny, nz]", g.cells.len()),
+            "write cells = [64, 1, 32]",
+        ));
+    }
+    for (k, &n) in g.cells.iter().enumerate() {
+        if n == 0 {
+            return Err(src.error(
+                &p.key("cells").index(k),
+                "0 cells",
+                "give at least 1 cell along each axis",
+            ));
+        }
+    }
+    let total = g.cells.iter().try_fold(1usize, |a, &n| a.checked_mul(n));
+    if total.is_none_or(|t| t > GRID_CELLS_MAX) {
+        let t = g.cells.iter().map(|&n| n as f64).product::<f64>();
+        return Err(src.error(
+            &p.key("cells"),
+            format!(
+                "{t:.3e} cells would need about {:.0} GB (at most {GRID_CELLS_MAX:e} cells)",
+                t * 110.0 / 1e9
+            ),
+            "use fewer cells",
+        ));
+    }
+    vector(src, &p.key("size"), &g.size, 3)?;
+    for (k, &l) in g.size.iter().enumerate() {
+        positive(src, &p.key("size").index(k), l, "the domain length in m")?;
+    }
+    if !(g.stretching.is_finite() && (0.0..=5.0).contains(&g.stretching)) {
+        return Err(src.error(
+            &p.key("stretching"),
+            format!("stretching = {} is outside [0, 5]", g.stretching),
+            "use 0 (uniform) to about 2 (cells at the walls ~10× thinner)",
+        ));
+    }
+    match (g.viscosity, &g.reynolds) {
+        (Some(nu), None) => positive(
+            src,
+            &p.key("viscosity"),
+            nu,
+            "the kinematic viscosity in m²/s",
+        )?,
+        (None, Some(r)) => {
+            let rp = p.key("reynolds");
+            positive(
+                src,
+                &rp.key("value"),
+                r.value,
+                "the Reynolds number, e.g. 5600",
+            )?;
+            positive(
+                src,
+                &rp.key("velocity"),
+                r.velocity,
+                "its velocity scale in m/s",
+            )?;
+            positive(src, &rp.key("length"), r.length, "its length scale in m")?;
+        }
+        _ => {
+            return Err(src.error(
+                p,
+                "give exactly one of `viscosity` and `reynolds`",
+                "write viscosity = 1e-3 or reynolds = { value = 5600, velocity = 1.0, length = 2.0 }",
+            ));
+        }
+    }
+    if !(g.cfl > 0.0 && g.cfl <= CFL_MAX) {
+        return Err(src.error(
+            &p.key("cfl"),
+            format!("cfl = {} is outside (0, {CFL_MAX}]", g.cfl),
+            "use cfl = 0.95 (the CaNS rule is stable below 1)",
+        ));
+    }
+    let walls = |key: &str, list: &[GridWall], normal: usize| -> Result<(), SceneError> {
+        let wp = p.key(key);
+        if list.len() != 2 {
+            return Err(src.error(
+                &wp,
+                format!("{} walls; give the lower and the upper one", list.len()),
+                format!("write {key} = [{{ kind = \"no_slip\" }}, {{ kind = \"no_slip\" }}]"),
+            ));
+        }
+        for (i, w) in list.iter().enumerate() {
+            if let Some(v) = &w.velocity {
+                let vp = wp.index(i).key("velocity");
+                vector(src, &vp, v, 3)?;
+                if w.kind != GridWallKind::NoSlip {
+                    return Err(src.error(
+                        &vp,
+                        "a free-slip wall has no velocity",
+                        "remove velocity or use kind = \"no_slip\"",
+                    ));
+                }
+                if v[normal] != 0.0 {
+                    return Err(src.error(
+                        &vp.index(normal),
+                        format!("the wall moves through itself at {} m/s", v[normal]),
+                        "give a tangential velocity: 0 for the normal component",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    };
+    walls("z_walls", &g.z_walls, 2)?;
+    if let Some(y) = &g.y_walls {
+        walls("y_walls", y, 1)?;
+    }
+    match (g.flow_rate, g.pressure_gradient) {
+        (Some(_), Some(_)) => {
+            return Err(src.error(
+                &p.key("pressure_gradient"),
+                "both a flow rate and a pressure gradient",
+                "keep one: flow_rate holds the bulk velocity, pressure_gradient fixes the drive",
+            ));
+        }
+        (Some(q), None) => {
+            if !q.is_finite() {
+                return Err(src.error(
+                    &p.key("flow_rate"),
+                    "not finite",
+                    "give the bulk velocity in m/s",
+                ));
+            }
+        }
+        (None, Some(gr)) => {
+            if !gr.is_finite() {
+                return Err(src.error(
+                    &p.key("pressure_gradient"),
+                    "not finite",
+                    "give −(1/ρ)dp/dx in m/s²",
+                ));
+            }
+        }
+        (None, None) => {}
+    }
+    let ip = p.key("initial");
+    let init = &g.initial;
+    if let Some(v) = &init.velocity {
+        vector(src, &ip.key("velocity"), v, 3)?;
+    }
+    if let Some(b) = init.bulk_velocity
+        && !b.is_finite()
+    {
+        return Err(src.error(
+            &ip.key("bulk_velocity"),
+            "not finite",
+            "give a velocity in m/s",
+        ));
+    }
+    if let Some(a) = init.amplitude {
+        nonneg(
+            src,
+            &ip.key("amplitude"),
+            a,
+            "a velocity in m/s (taylor_green) or a fraction (channel_trip)",
+        )?;
+    }
+    if init.kind == GridInitialKind::Uniform && init.velocity.is_none() {
+        return Err(src.error(
+            &ip,
+            "a uniform start needs its velocity",
+            "add velocity = [1.0, 0.0, 0.0]",
+        ));
+    }
+    if matches!(
+        init.kind,
+        GridInitialKind::Poiseuille | GridInitialKind::ChannelTrip
+    ) && g.z_walls.iter().any(|w| w.kind != GridWallKind::NoSlip)
+    {
+        return Err(src.error(
+            &ip.key("kind"),
+            "a channel profile needs no-slip walls along z",
+            "set both z_walls to kind = \"no_slip\" or choose another initial field",
+        ));
+    }
+    if let Some(st) = &g.statistics {
+        let sp = p.key("statistics");
+        nonneg(
+            src,
+            &sp.key("start"),
+            st.start,
+            "the start of the averaging window in s",
+        )?;
+        if let Some(e) = st.end
+            && !(e.is_finite() && e > st.start)
+        {
+            return Err(src.error(
+                &sp.key("end"),
+                format!("end = {e} is not after start = {}", st.start),
+                "give an end later than the start, or remove it",
+            ));
+        }
+        if st.every == 0 {
+            return Err(src.error(
+                &sp.key("every"),
+                "every = 0",
+                "sample every 10 steps: every = 10",
+            ));
+        }
+    }
+    if !(g.max_divergence.is_finite() && g.max_divergence > 0.0) {
+        return Err(src.error(
+            &p.key("max_divergence"),
+            format!("{} must be positive", g.max_divergence),
+            "use the default 1e-8",
+        ));
+    }
+    Ok(())
+}

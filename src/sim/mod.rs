@@ -94,12 +94,16 @@ pub struct Simulation {
     pub globals_series: CsvSeries,
     pvd: PvdCollection,
     pub timers: Timers,
+    /// Sub-stages per step when a part has its own Runge–Kutta scheme; 0 otherwise (set from
+    /// the parts given to [`Simulation::new`]).
+    stages: usize,
 }
 
 impl Simulation {
     pub fn new(scene: &Scene, parts: Vec<Box<dyn Part>>, out_dir: PathBuf) -> Self {
         let run = &scene.run;
         let pvd = PvdCollection::new(out_dir.join("frames.pvd"));
+        let stages = parts.iter().map(|p| p.stages()).max().unwrap_or(0);
         Simulation {
             parts,
             interactions: Vec::new(),
@@ -137,6 +141,7 @@ impl Simulation {
             ]),
             pvd,
             timers: Timers::default(),
+            stages,
         }
     }
 
@@ -197,6 +202,9 @@ impl Simulation {
 
     /// One global step of size `dt`; returns the failure if a part cannot go on.
     pub fn step_once(&mut self, dt: f64) -> Result<(), RunError> {
+        if self.stages > 0 {
+            return self.step_stages(dt);
+        }
         let t0 = Instant::now();
         for p in &mut self.parts {
             p.kick(dt);
@@ -220,6 +228,32 @@ impl Simulation {
         for p in &mut self.parts {
             p.correct(dt);
         }
+        self.end_step(dt, t1)
+    }
+
+    /// One step of a staged scene: every sub-stage predicts, lets the interactions act, then
+    /// corrects, part by part.
+    fn step_stages(&mut self, dt: f64) -> Result<(), RunError> {
+        for s in 0..self.stages {
+            for i in 0..self.parts.len() {
+                if let Err(f) = self.parts[i].stage_predict(s, dt, &mut self.timers) {
+                    return Err(self.fail(i, f));
+                }
+            }
+            for c in &mut self.interactions {
+                c.stage(&mut self.parts, s, dt);
+            }
+            for i in 0..self.parts.len() {
+                if let Err(f) = self.parts[i].stage_correct(s, dt, &mut self.timers) {
+                    return Err(self.fail(i, f));
+                }
+            }
+        }
+        self.end_step(dt, Instant::now())
+    }
+
+    /// The clock, the parts' checks and the next step, shared by both kinds of step.
+    fn end_step(&mut self, dt: f64, t1: Instant) -> Result<(), RunError> {
         self.clock.time += dt;
         self.clock.step += 1;
         for i in 0..self.parts.len() {

@@ -61,6 +61,8 @@ pub struct Timers {
     pub walls: Duration,
     pub forces: Duration,
     pub update: Duration,
+    /// Pressure Poisson solves of a grid fluid.
+    pub poisson: Duration,
     pub probes: Duration,
     pub output: Duration,
     pub checkpoint: Duration,
@@ -74,12 +76,13 @@ impl Timers {
         now
     }
 
-    pub fn rows(&self) -> [(&'static str, Duration); 7] {
+    pub fn rows(&self) -> [(&'static str, Duration); 8] {
         [
             ("neighbour search", self.neighbours),
             ("wall extrapolation", self.walls),
             ("forces", self.forces),
             ("time update", self.update),
+            ("pressure Poisson", self.poisson),
             ("probes", self.probes),
             ("output", self.output),
             ("checkpoint", self.checkpoint),
@@ -177,6 +180,20 @@ pub trait Part: Send {
     fn contact_surface(&mut self) -> Option<ContactSurface<'_>> {
         None
     }
+    /// Sub-stages of the part's own Runge–Kutta scheme; 0 (the default) for parts advanced
+    /// by the kick–drift–kick phases. A scene holding a staged part is advanced stage-wise.
+    fn stages(&self) -> usize {
+        0
+    }
+    /// Sub-stage `s` of a step of size `dt`, before the interactions act (a grid fluid's
+    /// predicted velocity).
+    fn stage_predict(&mut self, _s: usize, _dt: f64, _timers: &mut Timers) -> Result<(), Failure> {
+        Ok(())
+    }
+    /// Sub-stage `s`, after the interactions (a grid fluid's projection).
+    fn stage_correct(&mut self, _s: usize, _dt: f64, _timers: &mut Timers) -> Result<(), Failure> {
+        Ok(())
+    }
     /// For tests and tools that need the concrete part.
     fn as_any(&self) -> &dyn std::any::Any;
     fn save(&self) -> Vec<u8>;
@@ -190,4 +207,7 @@ pub trait Interaction: Send {
     fn apply(&mut self, parts: &mut [Box<dyn Part>], dt: f64);
     /// Before every force evaluation: after the drift, and once before the first.
     fn before_forces(&mut self, _parts: &mut [Box<dyn Part>]) {}
+    /// In every sub-stage of a staged scene, between the parts' predict and correct (an
+    /// immersed-boundary forcing before the projection).
+    fn stage(&mut self, _parts: &mut [Box<dyn Part>], _s: usize, _dt: f64) {}
 }

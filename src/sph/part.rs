@@ -466,7 +466,10 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
                 )
             }
             // Solid-part probes are answered by their part.
-            Probe::NodeDisplacement(_) | Probe::ShellEnergy(_) | Probe::Rupture(_) => None,
+            Probe::NodeDisplacement(_)
+            | Probe::ShellEnergy(_)
+            | Probe::Rupture(_)
+            | Probe::Channel(_) => None,
         }
     }
 

@@ -7,6 +7,7 @@ mod contact;
 mod coupling;
 mod dam_break;
 mod driver;
+mod grid;
 mod hydrostatic;
 mod kernels;
 mod material;

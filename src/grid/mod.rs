@@ -1,0 +1,15 @@
+//! The grid pathway's fluid: incompressible Navier–Stokes on a staggered mesh, Wray RK3 with a
+//! pressure projection per sub-stage and a direct FFT/DCT–tridiagonal Poisson solver.
+
+pub mod bc;
+pub mod derived;
+pub mod fluid;
+pub mod mesh;
+pub mod ops;
+pub mod part;
+pub mod poisson;
+pub mod stats;
+
+pub use bc::{Boundaries, Wall, YBoundary};
+pub use fluid::{Config, Fluid, Forcing};
+pub use mesh::Mesh;
