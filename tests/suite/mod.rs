@@ -9,6 +9,7 @@ mod coupling;
 mod dam_break;
 mod docs;
 mod driver;
+mod grid;
 mod hydrostatic;
 mod kernels;
 mod material;
