@@ -2,7 +2,7 @@
 //! another, as velocity impulses between the first half kick and the drift, and the screening
 //! of SPH pair forces across the surface before every force evaluation.
 
-use super::{Facets, Points, detect, detect_all, lagrange, penalty, sides};
+use super::{Facets, Nodes, Points, detect, detect_all, lagrange, penalty, sides};
 use crate::scene::schema::ContactMethod;
 use crate::sim::part::{ContactSurface, Interaction, Part};
 
@@ -87,7 +87,7 @@ impl Interaction for SurfaceContact {
                     v: pts.v,
                     inv_mass: &self.inv_mass,
                 };
-                let mut masters = Points {
+                let mut masters = Nodes {
                     x: surf.x,
                     v: surf.v,
                     inv_mass: surf.inv_mass,
@@ -127,7 +127,7 @@ impl Interaction for SurfaceContact {
                 }
                 for (a, f) in self.force_n.iter().enumerate() {
                     for q in 0..3 {
-                        surf.v[a][q] += dt * f[q] * surf.inv_mass[a];
+                        surf.v[a][q] += dt * f[q] * surf.inv_mass[a][q];
                     }
                 }
             }
@@ -140,12 +140,19 @@ impl Interaction for SurfaceContact {
     }
 }
 
-/// Keeps the surface's free nodes inside the tanks that hold the liquid.
+/// Keeps the free translations of the surface's nodes inside the tanks that hold the liquid.
 fn bound_nodes(bounds: &[crate::sph::system::Tank<3>], surf: &mut ContactSurface, dt: f64) {
     for t in bounds {
         for (a, (x, v)) in surf.x.iter().zip(surf.v.iter_mut()).enumerate() {
-            if surf.inv_mass[a] > 0.0 {
+            let inv = surf.inv_mass[a];
+            if inv.iter().any(|&m| m > 0.0) {
+                let held = *v;
                 t.limit_velocity(x, v, dt);
+                for q in 0..3 {
+                    if inv[q] == 0.0 {
+                        v[q] = held[q];
+                    }
+                }
             }
         }
     }

@@ -8,6 +8,10 @@
 //!   raised to −max(g, 0)/Δt, so the gap cannot become negative at the next drift. The impulse
 //!   P n on the particle is balanced by −P N_a n on the facet nodes (Σ N_a = 1): momentum is
 //!   conserved to round-off. Contacts sharing nodes are resolved by projected Gauss–Seidel.
+//! - Facet nodes carry one inverse mass per global translation ([`Nodes`]): 0 where the
+//!   translation is fixed, so a node held in one direction (a symmetry plane) still moves,
+//!   and takes load, in the others. The facet's side of the effective mass along n is then
+//!   Σ N_a² n·(M_a⁻¹ n), and its impulse moves only the free components.
 //! - [`penalty`]: a force k⟨−g⟩₊ n with k = s m*/Δt², m* the effective mass of the contact, so
 //!   the contact never limits the step (s ≈ 0.1).
 
@@ -18,6 +22,19 @@ pub struct Points<'a> {
     pub x: &'a [[f64; 3]],
     pub v: &'a mut [[f64; 3]],
     pub inv_mass: &'a [f64],
+}
+
+/// A read/write view of the facet nodes: positions, velocities and one inverse mass per
+/// global translation (0 where that translation is fixed).
+pub struct Nodes<'a> {
+    pub x: &'a [[f64; 3]],
+    pub v: &'a mut [[f64; 3]],
+    pub inv_mass: &'a [[f64; 3]],
+}
+
+/// n·(M⁻¹ n) for a diagonal inverse mass M⁻¹ = diag(`inv`).
+fn inv_along(inv: &[f64; 3], n: &[f64; 3]) -> f64 {
+    n[0] * n[0] * inv[0] + n[1] * n[1] * inv[1] + n[2] * n[2] * inv[2]
 }
 
 /// Triangle facets on the nodes of a [`Points`] set. Inactive facets (eroded elements,
@@ -383,7 +400,7 @@ fn detect_with(
 pub fn lagrange(
     contacts: &[Contact],
     particles: &mut Points,
-    nodes: &mut Points,
+    nodes: &mut Nodes,
     facets: &Facets,
     dt: f64,
     iterations: usize,
@@ -398,7 +415,8 @@ pub fn lagrange(
             let mut denom = particles.inv_mass[p];
             for (k, &a) in tri.iter().enumerate() {
                 w -= c.weights[k] * dot(nodes.v[a as usize], c.normal);
-                denom += c.weights[k] * c.weights[k] * nodes.inv_mass[a as usize];
+                denom +=
+                    c.weights[k] * c.weights[k] * inv_along(&nodes.inv_mass[a as usize], &c.normal);
             }
             let target = -c.gap.max(0.0) / dt;
             let violation = target - w;
@@ -411,9 +429,9 @@ pub fn lagrange(
                 particles.v[p][q] += impulse * particles.inv_mass[p] * c.normal[q];
             }
             for (k, &a) in tri.iter().enumerate() {
-                let s = impulse * c.weights[k] * nodes.inv_mass[a as usize];
+                let (s, inv) = (impulse * c.weights[k], nodes.inv_mass[a as usize]);
                 for q in 0..3 {
-                    nodes.v[a as usize][q] -= s * c.normal[q];
+                    nodes.v[a as usize][q] -= s * inv[q] * c.normal[q];
                 }
             }
         }
@@ -425,12 +443,13 @@ pub fn lagrange(
 }
 
 /// Penalty contact forces, added to `particle_force` and `node_force`: f = k⟨−g⟩₊ n on the
-/// particle, −N_a f on the facet nodes, k = `stiffness` · m* with m* = 1/(1/m_p + Σ N_a²/m_a)
-/// and `stiffness` = s/Δt² (s ≈ 0.1 keeps the contact from limiting the step).
+/// particle, −N_a f on the facet nodes, k = `stiffness` · m* with
+/// m* = 1/(1/m_p + Σ N_a² n·(M_a⁻¹ n)) and `stiffness` = s/Δt² (s ≈ 0.1 keeps the contact
+/// from limiting the step). A fixed component's share of −N_a f is the support's reaction.
 pub fn penalty(
     contacts: &[Contact],
     particle_inv_mass: &[f64],
-    node_inv_mass: &[f64],
+    node_inv_mass: &[[f64; 3]],
     facets: &Facets,
     stiffness: f64,
     particle_force: &mut [[f64; 3]],
@@ -444,7 +463,7 @@ pub fn penalty(
         let tri = facets.tris[c.facet as usize];
         let mut inv = particle_inv_mass[p];
         for (k, &a) in tri.iter().enumerate() {
-            inv += c.weights[k] * c.weights[k] * node_inv_mass[a as usize];
+            inv += c.weights[k] * c.weights[k] * inv_along(&node_inv_mass[a as usize], &c.normal);
         }
         if inv == 0.0 {
             continue;

@@ -95,7 +95,7 @@ pub struct PeriPart {
     dt_stable: f64,
     inv_volume: Vec<f64>,
     /// 1/m per particle, 0 where held (contact).
-    inv_mass: Vec<f64>,
+    inv_mass: Vec<[f64; 3]>,
     /// Held particles (the clamp).
     held: Vec<bool>,
     active: Vec<bool>,
@@ -286,7 +286,7 @@ impl PeriPart {
             .volume
             .iter()
             .zip(&held)
-            .map(|(v, &h)| if h { 0.0 } else { 1.0 / (rho * v) })
+            .map(|(v, &h)| if h { [0.0; 3] } else { [1.0 / (rho * v); 3] })
             .collect();
         let dt_stable = STEP_SAFETY * body.stable_dt();
         let active = vec![true; membrane.tris.len()];

@@ -108,10 +108,10 @@ pub struct ShellPart {
     e_hourglass: f64,
     w_external: f64,
     /// Contact surface: two triangles per quad, their active flags and the nodes' inverse
-    /// masses (0 where a translation is fixed); built on first use.
+    /// masses per global translation (0 where that translation is fixed); built on first use.
     contact_tris: Vec<[u32; 3]>,
     contact_active: Vec<bool>,
-    contact_inv_mass: Vec<f64>,
+    contact_inv_mass: Vec<[f64; 3]>,
     e_damping: f64,
     e_plastic: f64,
     /// Time and origin (see [`ShellPart::failure_origin`]) of the first erosion.
@@ -1098,11 +1098,13 @@ impl Part for ShellPart {
             }
             self.contact_inv_mass = (0..self.x.len())
                 .map(|i| {
-                    if self.fixed[i][..3].iter().any(|&f| f) {
-                        0.0
-                    } else {
-                        1.0 / self.mass[i]
-                    }
+                    std::array::from_fn(|a| {
+                        if self.fixed[i][a] {
+                            0.0
+                        } else {
+                            1.0 / self.mass[i]
+                        }
+                    })
                 })
                 .collect();
             self.contact_active = vec![true; self.contact_tris.len()];

@@ -111,8 +111,8 @@ pub struct ContactPoints<'a> {
 pub struct ContactSurface<'a> {
     pub x: &'a [[f64; 3]],
     pub v: &'a mut [[f64; 3]],
-    /// 1/m per node; 0 where the node's translation is prescribed.
-    pub inv_mass: &'a [f64],
+    /// 1/m per node and global translation; 0 where that translation is fixed or prescribed.
+    pub inv_mass: &'a [[f64; 3]],
     pub tris: &'a [[u32; 3]],
     /// False for facets of eroded elements.
     pub active: &'a [bool],

@@ -1,7 +1,7 @@
 //! Particle–facet contact (DESIGN.md §4.4): geometry, exact momentum conservation and
 //! non-penetration of the Lagrange-multiplier variant, eroded facets, penalty reactions.
 
-use rupture::contact::{Facets, Points, closest_point_weights, detect, lagrange, penalty};
+use rupture::contact::{Facets, Nodes, Points, closest_point_weights, detect, lagrange, penalty};
 
 fn dist(p: [f64; 3], q: [f64; 3]) -> f64 {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
@@ -54,7 +54,7 @@ fn lagrange_conserves_momentum_and_prevents_penetration() {
         [0.0, 1.0, 0.0],
     ];
     let mut nodes_v = vec![[0.0; 3]; 4];
-    let node_inv = vec![1.0; 4];
+    let node_inv = vec![[1.0; 3]; 4];
     let tris = [[0, 1, 2], [0, 2, 3]];
     let active = [true, true];
     let facets = Facets {
@@ -96,7 +96,7 @@ fn lagrange_conserves_momentum_and_prevents_penetration() {
             v: &mut pv,
             inv_mass: &p_inv,
         };
-        let mut nodes = Points {
+        let mut nodes = Nodes {
             x: &nodes_x,
             v: &mut nodes_v,
             inv_mass: &node_inv,
@@ -197,7 +197,7 @@ fn penalty_forces_balance() {
     penalty(
         &contacts,
         &[2.0],
-        &[1.0; 3],
+        &[[1.0; 3]; 3],
         &facets,
         0.1 / 1e-6,
         &mut fp,

@@ -283,3 +283,79 @@ fn shell_under_its_own_weight() {
         "own weight {ww:e} m, pressure rho h g {wp:e} m"
     );
 }
+
+/// The water column on a strip in cylindrical bending: the plate of [`COLUMN`], thinner
+/// (L/h = 40) and stiffer, clamped on its ±x edges, every node held by `symmetry_y` (u_y,
+/// θ_x, θ_z fixed), so it bends as a clamped–clamped beam of plane-strain stiffness
+/// D = E h³/(12(1 − ν²)). Gravity acts on the liquid only; the strip's density is raised so
+/// its step is not below the liquid's (it changes the dynamics, not the rest state).
+fn strip_scene(method: &str) -> (String, String) {
+    let strip = |text: &str| {
+        text.replace(
+            "young = 1.0e6",
+            "young = 5.0e8",
+        )
+        .replace("density = 1000.0\nyoung", "density = 3.0e5\nyoung")
+        .replace("thickness = 0.01", "thickness = 0.0025")
+        .replace("origin = [0.0, 0.0, -0.005]", "origin = [0.0, 0.0, -0.00125]")
+        .replace("position = [0.05, 0.05, -0.005]", "position = [0.05, 0.05, -0.00125]")
+        .replace("boundary = \"clamped\"\n", "")
+        .replacen(
+            "\n[[interaction]]\n",
+            "\n[[part.support]]\nnodes = { edge = \"-x\" }\nfix = \"clamped\"\n\n\
+             [[part.support]]\nnodes = { edge = \"+x\" }\nfix = \"clamped\"\n\n\
+             [[part.support]]\nnodes = { box = { min = [-1.0, -1.0, -1.0], max = [1.0, 1.0, 1.0] } }\n\
+             fix = \"symmetry_y\"\n\n[[interaction]]\n",
+            1,
+        )
+    };
+    let coupled = strip(COLUMN)
+        .replace("method = \"lagrange\"", &format!("method = \"{method}\""))
+        .replace(
+            "acceleration = [0.0, 0.0, -9.81]",
+            "acceleration = [0.0, 0.0, -9.81]\nparts = [\"column\"]",
+        );
+    let alone = strip(PRESSURE).replace(
+        "[[interaction]]\nkind = \"gravity\"\nacceleration = [0.0, 0.0, -9.81]\n",
+        "",
+    );
+    (coupled, alone)
+}
+
+/// Runs [`strip_scene`] and checks the rest deflection against q L⁴/(384 D), q = ρ g H,
+/// within 5 %, for the strip under the liquid and under the equivalent pressure alone. The
+/// Mindlin shear term 4 E h²/((1 − ν²) κ G L²) adds 0.86 % at L/h = 40 and the stretching of
+/// the immovable ends, (3/4)(w/h)² ≈ 0.4 %, stiffens it; the 10-element span is measured
+/// 3.5 % stiffer than the formula under the pressure and the liquid lands within 2 % (the
+/// side walls hold a little of the column by artificial viscosity). Before contact honoured
+/// the free components of partly fixed nodes the strip took none of the load (ratio ≈ 0).
+fn strip_under_column(method: &str) {
+    let (coupled, alone) = strip_scene(method);
+    let (wc, wp, _) = column_and_alone(&coupled, &alone);
+    let (e, nu, h, l): (f64, f64, f64, f64) = (5.0e8, 0.3, 0.0025, 0.1);
+    let d = e * h.powi(3) / (12.0 * (1.0 - nu * nu));
+    let w = -1000.0 * 9.81 * 0.05 * l.powi(4) / (384.0 * d);
+    eprintln!(
+        "{method}: strip under the column {wc:e} m, under the pressure {wp:e} m, \
+         q L⁴/(384 D) = {w:e} m, ratios {:.4} {:.4}",
+        wc / w,
+        wp / w
+    );
+    assert!((wp / w - 1.0).abs() < 0.05, "pressure {wp:e} m vs {w:e} m");
+    assert!((wc / w - 1.0).abs() < 0.05, "column {wc:e} m vs {w:e} m");
+}
+
+/// A strip held by symmetry supports on every node still carries the liquid: contact moves
+/// the free translations of a partly fixed node (Lagrange impulses).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn water_column_on_a_symmetric_strip() {
+    strip_under_column("lagrange");
+}
+
+/// The same strip through penalty contact.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn water_column_on_a_symmetric_strip_by_penalty() {
+    strip_under_column("penalty");
+}
