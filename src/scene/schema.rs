@@ -459,20 +459,10 @@ impl PressureLoad {
                 Some(r) if r > 0.0 => self.value * (t / r).min(1.0),
                 _ => self.value,
             },
-            PressureHistory::Table => {
-                let pts = self.table.as_deref().unwrap_or(&[]);
-                let k = pts.partition_point(|p| p[0] <= t);
-                let f = match (k, pts.len()) {
-                    (_, 0) => 1.0,
-                    (0, _) => pts[0][1],
-                    (k, n) if k == n => pts[n - 1][1],
-                    (k, _) => {
-                        let (a, b) = (pts[k - 1], pts[k]);
-                        a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
-                    }
-                };
-                self.value * f
-            }
+            PressureHistory::Table => match self.table.as_deref() {
+                None | Some([]) => self.value,
+                Some(pts) => self.value * piecewise_linear(pts, t),
+            },
         }
     }
 }
@@ -497,6 +487,10 @@ pub struct ShellPart {
     /// Nodal forces and moments on node sets.
     #[serde(default)]
     pub load: Vec<ShellNodalLoad>,
+    /// Initial velocities, applied in order (a later table overrides an earlier one on the
+    /// nodes both select).
+    #[serde(default)]
+    pub initial: Vec<ShellInitial>,
     #[serde(default)]
     pub pressure: Option<PressureLoad>,
     /// Mass-proportional damping coefficient [1/s] (a = F/m − c v); 0 if absent.
@@ -556,8 +550,150 @@ pub enum SupportFix {
     /// Mirror plane normal to axis k (0 = x): the normal translation and the two rotations
     /// about the in-plane axes fixed.
     Symmetry(usize),
+    /// `fix = ["ux", "uz", "ry"]`: the named degrees of freedom (global axes) fixed, in the
+    /// order of [`DOF_NAMES`].
+    Dofs([bool; 6]),
     /// Translation velocities prescribed [m/s] (rotations free).
     Velocity(Vec<f64>),
+    /// `fix = { velocity = { uz = ... }, displacement = { ux = ... } }`: histories of single
+    /// components (global axes); the components not named stay free.
+    Prescribed {
+        velocity: Vec<(String, History)>,
+        displacement: Vec<(String, History)>,
+    },
+}
+
+/// Degrees of freedom of a shell node, in the order of its (u, θ) arrays.
+pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
+
+/// Index of a degree of freedom named in [`DOF_NAMES`].
+pub fn dof_index(name: &str) -> Option<usize> {
+    DOF_NAMES.iter().position(|&n| n == name)
+}
+
+/// A prescribed value in time: a constant, or `[[t, value], ...]` piecewise linear with
+/// increasing t, held constant outside.
+#[derive(Debug, Clone, PartialEq)]
+pub enum History {
+    Constant(f64),
+    Table(Vec<[f64; 2]>),
+}
+
+impl History {
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            History::Constant(c) => *c,
+            History::Table(pts) => piecewise_linear(pts, t),
+        }
+    }
+}
+
+/// f(t) through the points (t, f) of increasing t, constant outside; 0 without points.
+pub fn piecewise_linear(pts: &[[f64; 2]], t: f64) -> f64 {
+    let k = pts.partition_point(|p| p[0] <= t);
+    match (k, pts.len()) {
+        (_, 0) => 0.0,
+        (0, _) => pts[0][1],
+        (k, n) if k == n => pts[n - 1][1],
+        (k, _) => {
+            let (a, b) = (pts[k - 1], pts[k]);
+            a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for History {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = History;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a table [[t, value], ...]")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<History, E> {
+                Ok(History::Constant(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<History, E> {
+                Ok(History::Constant(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<History, E> {
+                Ok(History::Constant(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<History, A::Error> {
+                let mut pts = Vec::new();
+                while let Some(p) = seq.next_element::<[f64; 2]>()? {
+                    pts.push(p);
+                }
+                Ok(History::Table(pts))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `velocity = [vx, vy, vz]` or `velocity = { uz = ..., rx = ... }` in a support's `fix`.
+enum VelocityValue {
+    List(Vec<f64>),
+    Components(Vec<(String, History)>),
+}
+
+/// `{ name = history, ... }`: the names are checked by the validator (with their key).
+struct Components(Vec<(String, History)>);
+
+impl<'de> Deserialize<'de> for Components {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Components;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a table of components, e.g. { uz = [[0.0, 0.0], [1.0, 1.0e-3]] }")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<Components, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, h)) = map.next_entry::<String, History>()? {
+                    out.push((k, h));
+                }
+                Ok(Components(out))
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
+impl<'de> Deserialize<'de> for VelocityValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = VelocityValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("[vx, vy, vz] or a table of components, e.g. { uz = 0.1 }")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<VelocityValue, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(VelocityValue::List(v))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<VelocityValue, A::Error> {
+                let c = Components::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(VelocityValue::Components(c.0))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 impl<'de> Deserialize<'de> for SupportFix {
@@ -574,8 +710,9 @@ impl<'de> Deserialize<'de> for SupportFix {
             type Value = SupportFix;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                 f.write_str(
-                    "\"clamped\", \"simply_supported\", \"symmetry_x\" (_y, _z) or \
-                     { velocity = [vx, vy, vz] }",
+                    "\"clamped\", \"simply_supported\", \"symmetry_x\" (_y, _z), a list of \
+                     degrees of freedom [\"ux\", \"uz\", \"ry\"], { velocity = [vx, vy, vz] } \
+                     or { velocity = { .. }, displacement = { .. } }",
                 )
             }
             fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<SupportFix, E> {
@@ -588,21 +725,53 @@ impl<'de> Deserialize<'de> for SupportFix {
                     _ => Err(E::unknown_variant(v, NAMES)),
                 }
             }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<SupportFix, A::Error> {
+                use serde::de::Error;
+                let mut dofs = [false; 6];
+                while let Some(name) = seq.next_element::<String>()? {
+                    match dof_index(&name) {
+                        Some(k) => dofs[k] = true,
+                        None => return Err(A::Error::unknown_variant(&name, &DOF_NAMES)),
+                    }
+                }
+                Ok(SupportFix::Dofs(dofs))
+            }
             fn visit_map<A: serde::de::MapAccess<'de>>(
                 self,
                 mut map: A,
             ) -> Result<SupportFix, A::Error> {
                 use serde::de::Error;
-                match map.next_key::<String>()?.as_deref() {
-                    Some("velocity") => {
-                        let v: Vec<f64> = map.next_value()?;
-                        if let Some(k) = map.next_key::<String>()? {
-                            return Err(A::Error::unknown_field(&k, &["velocity"]));
+                const KEYS: &[&str] = &["velocity", "displacement"];
+                let (mut velocity, mut displacement) = (None, None);
+                while let Some(k) = map.next_key::<String>()? {
+                    match k.as_str() {
+                        "velocity" if velocity.is_none() => velocity = Some(map.next_value()?),
+                        "displacement" if displacement.is_none() => {
+                            displacement = Some(map.next_value::<Components>()?.0)
                         }
-                        Ok(SupportFix::Velocity(v))
+                        "velocity" | "displacement" => {
+                            return Err(A::Error::custom(format!("`{k}` given twice")));
+                        }
+                        _ => return Err(A::Error::unknown_field(&k, KEYS)),
                     }
-                    Some(k) => Err(A::Error::unknown_field(k, &["velocity"])),
-                    None => Err(A::Error::custom("an empty fix table")),
+                }
+                match (velocity, displacement) {
+                    (None, None) => Err(A::Error::custom("an empty fix table")),
+                    (Some(VelocityValue::List(v)), None) => Ok(SupportFix::Velocity(v)),
+                    (Some(VelocityValue::List(_)), Some(_)) => Err(A::Error::custom(
+                        "velocity = [vx, vy, vz] prescribes every translation: with \
+                         displacement, give velocity = { ux = .. } by component",
+                    )),
+                    (v, displacement) => Ok(SupportFix::Prescribed {
+                        velocity: match v {
+                            Some(VelocityValue::Components(c)) => c,
+                            _ => Vec::new(),
+                        },
+                        displacement: displacement.unwrap_or_default(),
+                    }),
                 }
             }
         }
@@ -616,6 +785,21 @@ impl<'de> Deserialize<'de> for SupportFix {
 pub struct ShellSupport {
     pub nodes: NodeSelector,
     pub fix: SupportFix,
+}
+
+/// `[[part.initial]]`: the velocity of a node set at t = 0 (every node if `nodes` is absent);
+/// degrees of freedom that a support fixes stay at rest.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellInitial {
+    #[serde(default)]
+    pub nodes: Option<NodeSelector>,
+    /// [m/s], global axes.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// [rad/s], global axes.
+    #[serde(default)]
+    pub angular_velocity: Option<Vec<f64>>,
 }
 
 /// `[[part.load]]`: a force and a moment of fixed global direction, totals shared equally by

@@ -790,7 +790,7 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
              [[part.support]] tables",
         ));
     }
-    if sh.support.is_empty() && sh.load.is_empty() {
+    if sh.support.is_empty() && sh.load.is_empty() && sh.initial.is_empty() {
         return Ok(());
     }
     let mesh = crate::shell::scene_mesh(&s.file, &sh.mesh);
@@ -805,6 +805,12 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 .iter()
                 .enumerate()
                 .map(|(i, l)| (p.key("load").index(i), &l.nodes)),
+        )
+        .chain(
+            sh.initial
+                .iter()
+                .enumerate()
+                .filter_map(|(i, v)| v.nodes.as_ref().map(|n| (p.key("initial").index(i), n))),
         );
     for (at, sel) in sets {
         let np = at.key("nodes");
@@ -862,13 +868,40 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
         }
     }
     for (i, sup) in sh.support.iter().enumerate() {
-        if let SupportFix::Velocity(v) = &sup.fix {
-            vector(
-                src,
-                &p.key("support").index(i).key("fix").key("velocity"),
-                v,
-                3,
-            )?;
+        let fp = p.key("support").index(i).key("fix");
+        match &sup.fix {
+            SupportFix::Velocity(v) => vector(src, &fp.key("velocity"), v, 3)?,
+            SupportFix::Dofs(d) if !d.iter().any(|&f| f) => {
+                return Err(src.error(
+                    &fp,
+                    "an empty list fixes nothing",
+                    "name the degrees of freedom to fix, e.g. fix = [\"ux\", \"uz\", \"ry\"] \
+                     (ux, uy, uz, rx, ry, rz in global axes)",
+                ));
+            }
+            SupportFix::Prescribed {
+                velocity,
+                displacement,
+            } => prescribed_motion(src, &fp, velocity, displacement)?,
+            _ => {}
+        }
+    }
+    for (i, init) in sh.initial.iter().enumerate() {
+        let ip = p.key("initial").index(i);
+        if init.velocity.is_none() && init.angular_velocity.is_none() {
+            return Err(src.error(
+                &ip,
+                "an initial condition needs velocity or angular_velocity",
+                "add velocity = [vx, vy, vz] (m/s) and/or angular_velocity = [wx, wy, wz] (rad/s)",
+            ));
+        }
+        for (key, v) in [
+            ("velocity", &init.velocity),
+            ("angular_velocity", &init.angular_velocity),
+        ] {
+            if let Some(v) = v {
+                vector(src, &ip.key(key), v, 3)?;
+            }
         }
     }
     for (i, l) in sh.load.iter().enumerate() {
@@ -885,6 +918,67 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
         }
         if let Some(m) = &l.moment {
             vector(src, &lp.key("moment"), m, 3)?;
+        }
+    }
+    Ok(())
+}
+
+/// `fix = { velocity = { .. }, displacement = { .. } }`: known components, each once, with a
+/// constant or a table of increasing times; a displacement starts from the mesh (0 at t = 0).
+fn prescribed_motion(
+    src: &Source,
+    fp: &KeyPath,
+    velocity: &[(String, History)],
+    displacement: &[(String, History)],
+) -> Result<(), SceneError> {
+    let mut seen = [false; 6];
+    let all = velocity
+        .iter()
+        .map(|c| ("velocity", c))
+        .chain(displacement.iter().map(|c| ("displacement", c)));
+    for (kind, (name, h)) in all {
+        let cp = fp.key(kind).key(name.as_str());
+        let allowed: &[&str] = if kind == "velocity" {
+            &DOF_NAMES
+        } else {
+            &DOF_NAMES[..3]
+        };
+        let Some(k) = dof_index(name).filter(|_| allowed.contains(&name.as_str())) else {
+            return Err(src.error(
+                &cp,
+                format!("unknown {kind} component `{name}`"),
+                format!("use {}", allowed.join(", ")),
+            ));
+        };
+        if std::mem::replace(&mut seen[k], true) {
+            return Err(src.error(
+                &cp,
+                format!("`{name}` is prescribed twice"),
+                "give each component one history, by velocity or by displacement",
+            ));
+        }
+        let ok = match h {
+            History::Constant(c) => c.is_finite(),
+            History::Table(t) => {
+                !t.is_empty()
+                    && t.iter().all(|p| p[0].is_finite() && p[1].is_finite())
+                    && t.windows(2).all(|w| w[1][0] > w[0][0])
+            }
+        };
+        if !ok {
+            return Err(src.error(
+                &cp,
+                "the history needs a finite constant or at least one point, finite values and \
+                 increasing times",
+                "write a number, or [[t0, v0], [t1, v1], ...] with t0 < t1 < ... (s, m or m/s)",
+            ));
+        }
+        if kind == "displacement" && h.at(0.0) != 0.0 {
+            return Err(src.error(
+                &cp,
+                format!("the displacement is {} at t = 0, not 0", h.at(0.0)),
+                "start from the mesh's position: a table starting [0.0, 0.0] (a node cannot jump)",
+            ));
         }
     }
     Ok(())

@@ -14,7 +14,7 @@ pub mod part;
 pub mod point;
 pub mod quad4;
 
-pub use part::{Erosion, ShellModel, ShellPart, ShellSpec};
+pub use part::{Drive, Erosion, ShellModel, ShellPart, ShellSpec};
 
 use crate::material::hardening::{Hardening, Linear, Swift, Table};
 use crate::material::library::{self, Behaviour};
@@ -22,7 +22,7 @@ use crate::material::{Elastic, Lemaitre, VonMises};
 use crate::scene::keypath::KeyPath;
 use crate::scene::schema::{
     DamageLawName, ErosionSpec, HardeningSpec, Material, Part as ScenePart, Scene, ShellBoundary,
-    ShellElement, SupportFix, VonMisesSolid,
+    ShellElement, SupportFix, VonMisesSolid, dof_index,
 };
 use crate::sim::part::Part;
 
@@ -310,10 +310,25 @@ pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
         for sup in &s.support {
             for i in nodeset::select(&sets, &sup.nodes) {
                 part.fix(i, nodeset::fixed_dofs(&sup.fix));
-                if let SupportFix::Velocity(v) = &sup.fix {
-                    for (a, &va) in v.iter().enumerate() {
-                        part.prescribe(i, a, va);
+                match &sup.fix {
+                    SupportFix::Velocity(v) => {
+                        for (a, &va) in v.iter().enumerate() {
+                            part.prescribe(i, a, va);
+                        }
                     }
+                    SupportFix::Prescribed {
+                        velocity,
+                        displacement,
+                    } => {
+                        let dof = |n: &str| dof_index(n).expect("validated: a dof name");
+                        for (n, h) in velocity {
+                            part.drive(i, dof(n), Drive::Velocity(h.clone()));
+                        }
+                        for (n, h) in displacement {
+                            part.drive(i, dof(n), Drive::Displacement(h.clone()));
+                        }
+                    }
+                    _ => {}
                 }
             }
         }
@@ -331,6 +346,16 @@ pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
             });
             for i in nodes {
                 part.add_load(i, load);
+            }
+        }
+        for init in &s.initial {
+            let nodes = match &init.nodes {
+                Some(sel) => nodeset::select(&sets, sel),
+                None => (0..sets.nodes.len()).collect(),
+            };
+            let v3 = |v: &Option<Vec<f64>>| v.as_ref().map(|v| [v[0], v[1], v[2]]);
+            for i in nodes {
+                part.set_velocity(i, v3(&init.velocity), v3(&init.angular_velocity));
             }
         }
         out.push(Box::new(part));

@@ -54,8 +54,8 @@ fn bounds(mesh: &Mesh) -> ([f64; 3], [f64; 3]) {
     (lo, hi)
 }
 
-/// Degrees of freedom (u, v, w, θ_x, θ_y, θ_z) a support fixes at rest; a velocity support
-/// fixes none here (it prescribes the translations instead).
+/// Degrees of freedom (u, v, w, θ_x, θ_y, θ_z) a support fixes at rest; a velocity or
+/// displacement support fixes none here (it prescribes them instead).
 pub fn fixed_dofs(fix: &SupportFix) -> [bool; 6] {
     match fix {
         SupportFix::Clamped => [true; 6],
@@ -64,6 +64,8 @@ pub fn fixed_dofs(fix: &SupportFix) -> [bool; 6] {
         SupportFix::Symmetry(k) => {
             std::array::from_fn(|d| if d < 3 { d == *k } else { d - 3 != *k })
         }
-        SupportFix::Velocity(_) => [false; 6],
+        SupportFix::Dofs(d) => *d,
+        // Prescribed components are fixed by the part when it is given their histories.
+        SupportFix::Velocity(_) | SupportFix::Prescribed { .. } => [false; 6],
     }
 }

@@ -12,7 +12,7 @@ use super::point::{DamagedPoint, DamagedState, ElasticPoint, PlasticPoint, Point
 use super::quad4::{self, Formulation};
 use crate::material::{DamageState, Elastic, Lemaitre, PointState, VonMises};
 use crate::output::vtk::{Field, FieldData, QuadMesh, write_unstructured};
-use crate::scene::schema::{PressureLoad, Probe, ShellBoundary};
+use crate::scene::schema::{History, PressureLoad, Probe, ShellBoundary};
 use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
 
 /// Safety factor on the element step (the LS-DYNA default TSSFAC).
@@ -48,6 +48,15 @@ pub enum Erosion {
     Fraction(f64),
     /// The element's own stable step fell below this [s].
     MinStep(f64),
+}
+
+/// How a prescribed degree of freedom moves.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drive {
+    /// Velocity [m/s or rad/s] in time.
+    Velocity(History),
+    /// Displacement from the initial position [m] in time (translations only).
+    Displacement(History),
 }
 
 /// Point model and history, chosen once per part: the element loop is monomorphised on the
@@ -90,8 +99,8 @@ pub struct ShellPart {
     erosion: Erosion,
     /// Initial element areas, for the eroded area fraction.
     area0: Vec<f64>,
-    /// Prescribed velocities (node, dof 0–5, value), applied after every kick.
-    prescribed: Vec<(u32, u8, f64)>,
+    /// Prescribed degrees of freedom (node, dof 0–5, motion), applied after every kick.
+    prescribed: Vec<(u32, u8, Drive)>,
     /// Nodal forces and moments of fixed global direction (node, [f; m]).
     loads: Vec<(u32, [f64; 6])>,
     /// The loads of the last evaluation, for the trapezoidal external work.
@@ -314,9 +323,33 @@ impl ShellPart {
     /// Fixes degree of freedom `dof` (0–2 translations, 3–5 rotations) of `node` at velocity
     /// `value` (driven tests). The reaction's work is not part of `external_work`.
     pub fn prescribe(&mut self, node: usize, dof: usize, value: f64) {
+        self.drive(node, dof, Drive::Velocity(History::Constant(value)));
+    }
+
+    /// Prescribes degree of freedom `dof` of `node` by `motion` (a displacement on a
+    /// translation only). The reaction's work is not part of `external_work`.
+    pub fn drive(&mut self, node: usize, dof: usize, motion: Drive) {
+        assert!(
+            dof < 3 || matches!(motion, Drive::Velocity(_)),
+            "a displacement drives a translation"
+        );
         self.fixed[node][dof] = true;
-        self.prescribed.push((node as u32, dof as u8, value));
-        self.apply_prescribed();
+        self.prescribed.push((node as u32, dof as u8, motion));
+        self.apply_prescribed(None);
+    }
+
+    /// Sets the velocity and angular velocity of `node` (initial conditions); the degrees of
+    /// freedom fixed so far stay at rest, prescribed ones keep their motion.
+    pub fn set_velocity(&mut self, node: usize, v: Option<V3>, w: Option<V3>) {
+        for a in 0..3 {
+            if let Some(v) = v {
+                self.v[node][a] = if self.fixed[node][a] { 0.0 } else { v[a] };
+            }
+            if let Some(w) = w {
+                self.w[node][a] = if self.fixed[node][3 + a] { 0.0 } else { w[a] };
+            }
+        }
+        self.apply_prescribed(None);
     }
 
     /// Fixes the degrees of freedom of `node` marked in `dofs` (at rest).
@@ -348,9 +381,25 @@ impl ShellPart {
         self.set_load(node, std::array::from_fn(|d| now[d] + load[d]));
     }
 
-    fn apply_prescribed(&mut self) {
-        for &(i, a, val) in &self.prescribed {
-            let (i, a) = (i as usize, a as usize);
+    /// Velocities of the prescribed degrees of freedom at the part's time t. Before a drift
+    /// of `drift` = Some(dt): a velocity history at the drift's midpoint, and for a
+    /// displacement the velocity that lands it on its history at t + dt exactly; after the
+    /// drift (None): the velocity at t, and a displacement's mean rate over the last step.
+    fn apply_prescribed(&mut self, drift: Option<f64>) {
+        let t = self.time;
+        for (i, a, motion) in &self.prescribed {
+            let (i, a) = (*i as usize, *a as usize);
+            let val = match (motion, drift) {
+                (Drive::Velocity(h), Some(dt)) => h.at(t + 0.5 * dt),
+                (Drive::Velocity(h), None) => h.at(t),
+                (Drive::Displacement(h), Some(dt)) if dt > 0.0 => {
+                    (h.at(t + dt) - (self.x[i][a] - self.x0[i][a])) / dt
+                }
+                (Drive::Displacement(h), None) if self.dt > 0.0 => {
+                    (h.at(t) - h.at(t - self.dt)) / self.dt
+                }
+                (Drive::Displacement(_), _) => 0.0,
+            };
             if a < 3 {
                 self.v[i][a] = val;
             } else {
@@ -711,7 +760,7 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
-        self.apply_prescribed();
+        self.apply_prescribed(Some(dt));
     }
 
     /// Half kick with the damping term implicit: v ← (v + dt/2 F/m) / (1 + c dt/2).
@@ -740,7 +789,7 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
-        self.apply_prescribed();
+        self.apply_prescribed(None);
     }
 
     fn mesh_write(&self, path: &Path) -> std::io::Result<()> {

@@ -23,4 +23,5 @@ mod shell;
 mod shell_benchmarks;
 mod shell_channel;
 mod shell_elements;
+mod shell_supports;
 mod two_liquids;
