@@ -27,4 +27,5 @@ mod shell;
 mod shell_benchmarks;
 mod shell_channel;
 mod shell_elements;
+mod shell_supports;
 mod two_liquids;
