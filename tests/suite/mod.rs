@@ -27,5 +27,6 @@ mod shell;
 mod shell_benchmarks;
 mod shell_channel;
 mod shell_elements;
+mod shell_obstacle;
 mod shell_supports;
 mod two_liquids;
