@@ -33,13 +33,20 @@ pub enum Field<'a> {
     Vector { name: &'a str, data: &'a [[f64; 3]] },
 }
 
-/// Element type of a scalar field; maps to the VTK types Float64, Int32 and UInt64.
+/// Element type of a scalar field; maps to the VTK types Float64, Int32, UInt64 and UInt8.
 #[derive(Debug, Clone, Copy)]
 pub enum FieldData<'a> {
     F64(&'a [f64]),
     I32(&'a [i32]),
     U64(&'a [u64]),
+    /// VTK's ghost flags (`vtkGhostType`) must be UInt8.
+    U8(&'a [u8]),
 }
+
+/// Name and flag of VTK's ghost array: a cell whose `vtkGhostType` has this bit set is hidden
+/// by ParaView without a filter (vtkDataSetAttributes::HIDDENCELL).
+pub const GHOST_ARRAY: &str = "vtkGhostType";
+pub const HIDDEN_CELL: u8 = 32;
 
 impl FieldData<'_> {
     fn len(&self) -> usize {
@@ -47,6 +54,7 @@ impl FieldData<'_> {
             FieldData::F64(d) => d.len(),
             FieldData::I32(d) => d.len(),
             FieldData::U64(d) => d.len(),
+            FieldData::U8(d) => d.len(),
         }
     }
 
@@ -55,6 +63,7 @@ impl FieldData<'_> {
             FieldData::F64(_) => "Float64",
             FieldData::I32(_) => "Int32",
             FieldData::U64(_) => "UInt64",
+            FieldData::U8(_) => "UInt8",
         }
     }
 
@@ -63,6 +72,7 @@ impl FieldData<'_> {
             FieldData::F64(d) => d.iter().flat_map(|v| v.to_le_bytes()).collect(),
             FieldData::I32(d) => d.iter().flat_map(|v| v.to_le_bytes()).collect(),
             FieldData::U64(d) => d.iter().flat_map(|v| v.to_le_bytes()).collect(),
+            FieldData::U8(d) => d.to_vec(),
         }
     }
 }
@@ -310,6 +320,59 @@ pub(crate) fn xml_escape(text: &str) -> String {
         }
     }
     out
+}
+
+/// A rectilinear grid (VTK RectilinearGrid, `.vtr`) with cell fields: the node coordinates
+/// along each axis and one tuple per cell, x fastest.
+#[derive(Debug, Clone)]
+pub struct Rectilinear<'a> {
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub z: &'a [f64],
+    pub cell_fields: Vec<Field<'a>>,
+}
+
+impl Rectilinear<'_> {
+    fn cells(&self) -> usize {
+        (self.x.len() - 1) * (self.y.len() - 1) * (self.z.len() - 1)
+    }
+}
+
+/// Renders `grid` as a VTK XML RectilinearGrid document.
+pub fn rectilinear_xml(grid: &Rectilinear) -> Vec<u8> {
+    let (nx, ny, nz) = (grid.x.len() - 1, grid.y.len() - 1, grid.z.len() - 1);
+    let mut s = String::with_capacity(256 + grid.cells() * 12 * (1 + grid.cell_fields.len()));
+    s.push_str("<?xml version=\"1.0\"?>\n");
+    s.push_str(
+        "<VTKFile type=\"RectilinearGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
+         header_type=\"UInt64\">\n",
+    );
+    let _ = writeln!(
+        s,
+        "  <RectilinearGrid WholeExtent=\"0 {nx} 0 {ny} 0 {nz}\">"
+    );
+    let _ = writeln!(s, "    <Piece Extent=\"0 {nx} 0 {ny} 0 {nz}\">");
+    s.push_str("      <CellData>\n");
+    fields_xml(&mut s, &grid.cell_fields);
+    s.push_str("      </CellData>\n      <Coordinates>\n");
+    for (name, c) in [("x", grid.x), ("y", grid.y), ("z", grid.z)] {
+        let raw: Vec<u8> = c.iter().flat_map(|v| v.to_le_bytes()).collect();
+        data_array(&mut s, "Float64", name, 1, &raw);
+    }
+    s.push_str("      </Coordinates>\n    </Piece>\n  </RectilinearGrid>\n</VTKFile>\n");
+    s.into_bytes()
+}
+
+/// Checks one tuple per cell and writes `grid` to `path` atomically.
+pub fn write_rectilinear(path: &Path, grid: &Rectilinear) -> io::Result<()> {
+    let n = grid.cells();
+    if let Some(f) = grid.cell_fields.iter().find(|f| f.len() != n) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("field '{}' has {} values for {n} cells", f.name(), f.len()),
+        ));
+    }
+    write_atomic(path, &rectilinear_xml(grid))
 }
 
 #[cfg(test)]
