@@ -487,6 +487,9 @@ pub struct ShellPart {
     /// Nodal forces and moments on node sets.
     #[serde(default)]
     pub load: Vec<ShellNodalLoad>,
+    /// Distributed loads on element sets, lumped to nodes consistently.
+    #[serde(default)]
+    pub surface_load: Vec<ShellSurfaceLoad>,
     /// Initial velocities, applied in order (a later table overrides an earlier one on the
     /// nodes both select).
     #[serde(default)]
@@ -785,6 +788,21 @@ impl<'de> Deserialize<'de> for SupportFix {
 pub struct ShellSupport {
     pub nodes: NodeSelector,
     pub fix: SupportFix,
+}
+
+/// `[[part.surface_load]]`: a distributed load on the elements whose four corners are all in
+/// `nodes` (every element if absent): exactly one of `traction` and `pressure`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellSurfaceLoad {
+    #[serde(default)]
+    pub nodes: Option<NodeSelector>,
+    /// [Pa] force per unit initial area of fixed global direction, from t = 0.
+    #[serde(default)]
+    pub traction: Option<Vec<f64>>,
+    /// Follower pressure along the current normal.
+    #[serde(default)]
+    pub pressure: Option<PressureLoad>,
 }
 
 /// `[[part.initial]]`: the velocity of a node set at t = 0 (every node if `nodes` is absent);

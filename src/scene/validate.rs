@@ -790,7 +790,11 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
              [[part.support]] tables",
         ));
     }
-    if sh.support.is_empty() && sh.load.is_empty() && sh.initial.is_empty() {
+    if sh.support.is_empty()
+        && sh.load.is_empty()
+        && sh.initial.is_empty()
+        && sh.surface_load.is_empty()
+    {
         return Ok(());
     }
     let mesh = crate::shell::scene_mesh(&s.file, &sh.mesh);
@@ -884,6 +888,32 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 displacement,
             } => prescribed_motion(src, &fp, velocity, displacement)?,
             _ => {}
+        }
+    }
+    for (i, sl) in sh.surface_load.iter().enumerate() {
+        let lp = p.key("surface_load").index(i);
+        match (&sl.traction, &sl.pressure) {
+            (Some(t), None) => vector(src, &lp.key("traction"), t, 3)?,
+            (None, Some(q)) => pressure_load(src, &lp.key("pressure"), q)?,
+            _ => {
+                return Err(src.error(
+                    &lp,
+                    "a surface load needs exactly one of traction and pressure",
+                    "write traction = [tx, ty, tz] (Pa, fixed direction) or pressure = { value = \
+                     <Pa> } (along the current normal); two loads take two tables",
+                ));
+            }
+        }
+        if let Some(sel) = &sl.nodes {
+            let nodes = crate::shell::nodeset::select(&mesh, sel);
+            if crate::shell::nodeset::elements_within(&mesh, &nodes).is_empty() {
+                return Err(src.error(
+                    &lp.key("nodes"),
+                    "no element has all four corners in the node set",
+                    "enlarge the set to cover the loaded elements (or remove nodes to load \
+                     every element)",
+                ));
+            }
         }
     }
     for (i, init) in sh.initial.iter().enumerate() {

@@ -348,6 +348,18 @@ pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
                 part.add_load(i, load);
             }
         }
+        for sl in &s.surface_load {
+            let elements = match &sl.nodes {
+                Some(sel) => nodeset::elements_within(&sets, &nodeset::select(&sets, sel)),
+                None => (0..sets.quads.len()).collect(),
+            };
+            if let Some(t) = &sl.traction {
+                part.add_traction(&elements, [t[0], t[1], t[2]]);
+            }
+            if let Some(p) = &sl.pressure {
+                part.add_set_pressure(elements, p.clone());
+            }
+        }
         for init in &s.initial {
             let nodes = match &init.nodes {
                 Some(sel) => nodeset::select(&sets, sel),

@@ -28,6 +28,17 @@ pub fn select(mesh: &Mesh, sel: &NodeSelector) -> Vec<usize> {
     (0..mesh.nodes.len()).filter(|&i| keep(i)).collect()
 }
 
+/// The elements whose four corners are all among `nodes` (sorted node indices).
+pub fn elements_within(mesh: &Mesh, nodes: &[usize]) -> Vec<usize> {
+    let mut inside = vec![false; mesh.nodes.len()];
+    for &i in nodes {
+        inside[i] = true;
+    }
+    (0..mesh.quads.len())
+        .filter(|&e| mesh.quads[e].iter().all(|&i| inside[i as usize]))
+        .collect()
+}
+
 /// "-x" → (0, false), "+y" → (1, true), "+z" → (2, true); None for anything else. The
 /// validator allows x and y on flat meshes and z on a channel only.
 pub fn edge_axis(name: &str) -> Option<(usize, bool)> {

@@ -50,6 +50,60 @@ pub enum Erosion {
     MinStep(f64),
 }
 
+/// At the 2 × 2 Gauss points of the bilinear quad `x` over [−1, 1]² (weights 1): the shape
+/// functions N_a and the area vector x_ξ × x_η.
+fn gauss_area_vectors(x: &[V3; 4]) -> [([f64; 4], V3); 4] {
+    const XI: [f64; 4] = [-1.0, 1.0, 1.0, -1.0];
+    const ETA: [f64; 4] = [-1.0, -1.0, 1.0, 1.0];
+    let g = 1.0 / 3f64.sqrt();
+    [(-g, -g), (g, -g), (g, g), (-g, g)].map(|(s, t)| {
+        let mut dxi = [0.0; 3];
+        let mut deta = [0.0; 3];
+        for c in 0..4 {
+            for a in 0..3 {
+                dxi[a] += 0.25 * XI[c] * (1.0 + t * ETA[c]) * x[c][a];
+                deta[a] += 0.25 * ETA[c] * (1.0 + s * XI[c]) * x[c][a];
+            }
+        }
+        let shape = std::array::from_fn(|c| 0.25 * (1.0 + s * XI[c]) * (1.0 + t * ETA[c]));
+        (shape, element::cross(dxi, deta))
+    })
+}
+
+/// Each corner's share ∫ N_a (x_ξ × x_η) dξ dη of the vector area of the bilinear quad `x`,
+/// exact by 2 × 2 Gauss points (the integrand is at most quadratic in ξ and in η): the
+/// consistent lumping of a pressure. On a closed surface the shares cancel.
+pub fn corner_vector_areas(x: &[V3; 4]) -> [V3; 4] {
+    let mut out = [[0.0; 3]; 4];
+    for (shape, n) in gauss_area_vectors(x) {
+        for c in 0..4 {
+            for a in 0..3 {
+                out[c][a] += shape[c] * n[a];
+            }
+        }
+    }
+    out
+}
+
+/// Each corner's share ∫ N_a |x_ξ × x_η| dξ dη of the quad's area (exact on flat quads): the
+/// consistent lumping of a uniform traction.
+pub fn corner_areas(x: &[V3; 4]) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    for (shape, n) in gauss_area_vectors(x) {
+        let j = dot(n, n).sqrt();
+        for c in 0..4 {
+            out[c] += shape[c] * j;
+        }
+    }
+    out
+}
+
+/// A follower pressure on a set of elements, lumped consistently every evaluation.
+struct SetPressure {
+    elements: Vec<u32>,
+    load: PressureLoad,
+}
+
 /// How a prescribed degree of freedom moves.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Drive {
@@ -108,6 +162,8 @@ pub struct ShellPart {
     hg: Vec<Hourglass>,
     resultants: Vec<Resultants>,
     pressure: Option<PressureLoad>,
+    /// Follower pressures on element sets (`[[part.surface_load]]`).
+    set_pressures: Vec<SetPressure>,
     damping: f64,
     gravity: V3,
     time: f64,
@@ -267,6 +323,7 @@ impl ShellPart {
             hg: vec![[0.0; 5]; ne],
             resultants: vec![[0.0; 8]; ne],
             pressure: spec.pressure,
+            set_pressures: Vec::new(),
             damping: spec.damping,
             gravity: spec.gravity,
             time: 0.0,
@@ -369,6 +426,54 @@ impl ShellPart {
                 self.loads_last.push([0.0; 6]);
             }
         }
+    }
+
+    /// A follower pressure on `elements`, along their current normals (e_ξ × e_η of the
+    /// node order), lumped by [`corner_vector_areas`]; counted in `external_work`.
+    pub fn add_set_pressure(&mut self, elements: Vec<usize>, load: PressureLoad) {
+        let elements = elements.into_iter().map(|e| e as u32).collect();
+        self.set_pressures.push(SetPressure { elements, load });
+    }
+
+    /// A traction of fixed global direction [Pa, per unit initial area] on `elements`,
+    /// lumped to their nodes by [`corner_areas`] of the initial geometry.
+    pub fn add_traction(&mut self, elements: &[usize], traction: V3) {
+        for &e in elements {
+            let q = self.quads[e];
+            let shares = corner_areas(&q.map(|i| self.x0[i as usize]));
+            for (c, &i) in q.iter().enumerate() {
+                let f = traction.map(|t| t * shares[c]);
+                self.add_load(i as usize, [f[0], f[1], f[2], 0.0, 0.0, 0.0]);
+            }
+        }
+    }
+
+    /// Sum of the external nodal forces of the last evaluation (pressures, gravity,
+    /// loads and tractions).
+    pub fn external_force_total(&self) -> V3 {
+        let mut s = [0.0; 3];
+        for f in &self.f_ext {
+            for a in 0..3 {
+                s[a] += f[a];
+            }
+        }
+        for (_, l) in &self.loads {
+            for a in 0..3 {
+                s[a] += l[a];
+            }
+        }
+        s
+    }
+
+    /// Sum of the nodal forces and moments of fixed direction (loads and tractions).
+    pub fn load_total(&self) -> [f64; 6] {
+        let mut s = [0.0; 6];
+        for (_, l) in &self.loads {
+            for d in 0..6 {
+                s[d] += l[d];
+            }
+        }
+        s
     }
 
     /// Adds `load` to the nodal force and moment on `node` (see [`Self::set_load`]).
@@ -672,7 +777,7 @@ impl ShellPart {
         }
         let p = self.pressure_now();
         let (adj_start, adj, mass, g) = (&self.adj_start, &self.adj, &self.mass, self.gravity);
-        let (f_new, fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
+        let (mut f_new, mut fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
             .into_par_iter()
             .map(|i| {
                 let mut f = [0.0; 6];
@@ -694,6 +799,22 @@ impl ShellPart {
                 (f, fe)
             })
             .unzip();
+        for sp in &self.set_pressures {
+            let p = sp.load.at(self.time);
+            for &e in &sp.elements {
+                if self.eroded[e as usize] {
+                    continue;
+                }
+                let q = self.quads[e as usize];
+                let shares = corner_vector_areas(&q.map(|i| self.x[i as usize]));
+                for (c, &i) in q.iter().enumerate() {
+                    for a in 0..3 {
+                        fext_new[i as usize][a] += p * shares[c][a];
+                        f_new[i as usize][a] += p * shares[c][a];
+                    }
+                }
+            }
+        }
         // Work of the external force over the step: trapezoid in force, mid-step velocity.
         let mut dw = 0.0;
         for i in 0..self.x.len() {
@@ -704,7 +825,6 @@ impl ShellPart {
             ];
             dw += dot(df, self.v[i]) * dt;
         }
-        let mut f_new = f_new;
         for ((i, l), last) in self.loads.iter().zip(&mut self.loads_last) {
             let i = *i as usize;
             for a in 0..3 {

@@ -23,5 +23,6 @@ mod shell;
 mod shell_benchmarks;
 mod shell_channel;
 mod shell_elements;
+mod shell_loads;
 mod shell_supports;
 mod two_liquids;

@@ -164,9 +164,10 @@ fn initial_velocity_vibrates_at_omega_11() {
         2.1 * period,
         period / 400.0,
     )
-    .replace(
+    .replacen(
         "\n[[probe]]",
         &format!("\n[[part.initial]]\nvelocity = [0.0, 0.0, {v0}]\n\n[[probe]]"),
+        1,
     );
     let out = common::tempdir();
     let mut sim = common::build(&text, &[], out.path());
