@@ -527,8 +527,9 @@ pub enum ShellElement {
     Quad4,
 }
 
-/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true }`: exactly one selector.
-#[derive(Debug, Clone, Deserialize)]
+/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }`:
+/// exactly one selector.
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeSelector {
     /// Nodes inside the box (initial positions, faces included).
@@ -541,6 +542,23 @@ pub struct NodeSelector {
     /// Every boundary node (edges of one quad).
     #[serde(default)]
     pub boundary: Option<bool>,
+    /// Nodes within a distance of a plane (initial positions).
+    #[serde(default)]
+    pub plane: Option<PlaneSpec>,
+}
+
+/// `plane = { point = [..], normal = [..], distance = d }`: the nodes x with
+/// |(x − point)·n̂| ≤ d, n̂ the unit normal.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    /// [m]
+    pub point: Vec<f64>,
+    /// Any length but zero.
+    pub normal: Vec<f64>,
+    /// [m]; 0 if absent (the nodes on the plane, to 1e-9 of the mesh size).
+    #[serde(default)]
+    pub distance: f64,
 }
 
 /// What a support does to its nodes.

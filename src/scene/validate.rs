@@ -822,14 +822,34 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
             sel.region.is_some(),
             sel.edge.is_some(),
             sel.boundary.is_some(),
+            sel.plane.is_some(),
         ];
         if given.iter().filter(|&&g| g).count() != 1 {
             return Err(src.error(
                 &np,
-                "a node set needs exactly one of box, edge, boundary",
+                "a node set needs exactly one of box, edge, boundary, plane",
                 "write nodes = { box = { min = [x, y, z], max = [x, y, z] } }, \
-                 nodes = { edge = \"-x\" } or nodes = { boundary = true }",
+                 nodes = { edge = \"-x\" }, nodes = { boundary = true } or \
+                 nodes = { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } }",
             ));
+        }
+        if let Some(pl) = &sel.plane {
+            let pp = np.key("plane");
+            vector(src, &pp.key("point"), &pl.point, 3)?;
+            vector(src, &pp.key("normal"), &pl.normal, 3)?;
+            if pl.normal.iter().all(|&c| c == 0.0) {
+                return Err(src.error(
+                    &pp.key("normal"),
+                    "a zero normal defines no plane",
+                    "give the plane's normal, e.g. normal = [0.0, 0.0, 1.0] (any length)",
+                ));
+            }
+            nonneg(
+                src,
+                &pp.key("distance"),
+                pl.distance,
+                "the largest distance from the plane in m, or remove it for the nodes on it",
+            )?;
         }
         if let Some(b) = &sel.region {
             boxed(src, &np.key("box"), b, 3)?;

@@ -1,6 +1,6 @@
 //! Node sets of a shell mesh chosen by the scene: a box, an edge of the mesh's bounding
-//! rectangle (an end ring of a channel), or the whole boundary; and the degrees of freedom a
-//! support fixes.
+//! rectangle (an end ring of a channel), the whole boundary, or a slab about a plane; the
+//! elements a node set holds; and the degrees of freedom a support fixes.
 
 use super::mesh::Mesh;
 use crate::scene::schema::{NodeSelector, SupportFix};
@@ -22,6 +22,12 @@ pub fn select(mesh: &Mesh, sel: &NodeSelector) -> Vec<usize> {
             };
             let at = if max { hi[k] } else { lo[k] };
             return on[i] && (x[k] - at).abs() <= tol;
+        }
+        if let Some(p) = &sel.plane {
+            let n = [p.normal[0], p.normal[1], p.normal[2]];
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            let d: f64 = (0..3).map(|k| (x[k] - p.point[k]) * n[k]).sum::<f64>() / len;
+            return d.abs() <= p.distance + tol;
         }
         sel.boundary == Some(true) && on[i]
     };

@@ -23,7 +23,7 @@ fn edge_selector(e: &str) -> NodeSelector {
     NodeSelector {
         region: None,
         edge: Some(e.to_string()),
-        boundary: None,
+        ..Default::default()
     }
 }
 

@@ -33,9 +33,9 @@ fn support(nodes: &str, fix: &str) -> String {
 }
 
 /// A list of degrees of freedom is the named support it spells: the quarter plate with
-/// symmetry planes given as `["ux", "ry", "rz"]` and `["uy", "rx", "rz"]`, and its clamped
-/// edges as a translation-only plus a rotation-only support on the same nodes, follows the
-/// named supports bit for bit.
+/// symmetry planes given as `["ux", "ry", "rz"]` (on the nodes of the plane x = a/2, by a
+/// plane selector) and `["uy", "rx", "rz"]`, and its clamped edges as a translation-only plus
+/// a rotation-only support on the same nodes, follows the named supports bit for bit.
 #[test]
 fn dof_lists_equal_the_named_supports() {
     let text = plate_text().replace("size = [0.05, 0.05]", "size = [0.025, 0.025]");
@@ -54,7 +54,10 @@ fn dof_lists_equal_the_named_supports() {
             "{ edge = \"-y\" }",
             "[\"uz\", \"uy\", \"ux\", \"rz\", \"ry\", \"rx\"]",
         ),
-        support("{ edge = \"+x\" }", "[\"ux\", \"ry\", \"rz\"]"),
+        support(
+            "{ plane = { point = [0.025, 0.3, 0.0], normal = [2.0, 0.0, 0.0] } }",
+            "[\"ux\", \"ry\", \"rz\"]",
+        ),
         support("{ edge = \"+y\" }", "[\"uy\", \"rx\", \"rz\"]"),
     ]
     .concat();
@@ -242,6 +245,38 @@ fn initial_velocity_by_node_set() {
     }
 }
 
+/// A plane selector picks the nodes within its distance of the plane: on a 4 × 4 grid of the
+/// unit square, the diagonal plane x = y takes the 5 diagonal nodes, and with d = 0.2 the
+/// neighbouring diagonals too (at 0.25/√2 ≈ 0.177), 13 nodes; the next ones are at 0.354.
+#[test]
+fn plane_selects_a_slab_of_nodes() {
+    use rupture::scene::schema::{NodeSelector, PlaneSpec};
+    let mesh = rupture::shell::mesh::RectangleGrid {
+        origin: [0.0; 3],
+        size: [1.0, 1.0],
+        cells: [4, 4],
+    }
+    .mesh();
+    let pick = |distance: f64| {
+        let sel = NodeSelector {
+            plane: Some(PlaneSpec {
+                point: vec![0.0, 0.0, 0.0],
+                normal: vec![1.0, -1.0, 0.0],
+                distance,
+            }),
+            ..Default::default()
+        };
+        rupture::shell::nodeset::select(&mesh, &sel)
+    };
+    let on = pick(0.0);
+    assert_eq!(on.len(), 5);
+    assert!(
+        on.iter()
+            .all(|&i| (mesh.nodes[i][0] - mesh.nodes[i][1]).abs() < 1e-12)
+    );
+    assert_eq!(pick(0.2).len(), 13);
+}
+
 /// The new keys' errors: at their key, with a fix.
 #[test]
 fn support_and_initial_keys_validate() {
@@ -285,6 +320,25 @@ fn support_and_initial_keys_validate() {
     bad(
         fix("{ velocity = { uz = \"fast\" } }"),
         &["support[0].fix", "a number or a table"],
+    );
+    let plane = |p: &str| base.replace("{ edge = \"-x\" }", &format!("{{ plane = {p} }}"));
+    rupture::scene::parse(
+        "c.toml",
+        &plane("{ point = [0.0, 0.0, 0.0], normal = [1.0, 0.0, 0.0] }"),
+        &set,
+    )
+    .unwrap();
+    bad(
+        plane("{ point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 0.0] }"),
+        &["support[0].nodes.plane.normal", "zero normal"],
+    );
+    bad(
+        plane("{ point = [0.0, 0.0, 0.0], normal = [1.0, 0.0, 0.0], distance = -1.0 }"),
+        &["support[0].nodes.plane.distance", "zero or positive"],
+    );
+    bad(
+        plane("{ point = [5.0, 0.0, 0.0], normal = [1.0, 0.0, 0.0] }"),
+        &["support[0].nodes", "selects no node"],
     );
     let init = |body: &str| {
         base.replace(
