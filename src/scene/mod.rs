@@ -1,9 +1,11 @@
 //! The input: a typed TOML scene, validated with file:line:col errors, `--set` overrides.
 
 pub mod keypath;
+pub mod keys;
 pub mod load;
 pub mod overrides;
 pub mod schema;
+pub mod templates;
 pub mod validate;
 
 pub use load::{SceneError, load, parse};
@@ -21,6 +23,7 @@ pub fn build(scene: &Scene, out_dir: PathBuf) -> Simulation {
     }
     parts.extend(crate::shell::build(scene));
     parts.extend(crate::peri::part::build(scene));
+    parts.extend(crate::grid::part::build(scene));
     let mut sim = Simulation::new(scene, parts, out_dir);
     for it in &scene.interactions {
         if let schema::Interaction::Contact(c) = it {

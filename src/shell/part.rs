@@ -6,12 +6,15 @@ use std::path::Path;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::drill;
 use super::element::{self, ElementOut, Hourglass, PointStress, Section, V3, dot};
 use super::mesh::Mesh;
 use super::point::{DamagedPoint, DamagedState, ElasticPoint, PlasticPoint, PointModel};
 use super::quad4::{self, Formulation};
 use crate::material::{DamageState, Elastic, Lemaitre, PointState, VonMises};
-use crate::output::vtk::{Field, FieldData, QuadMesh, write_unstructured};
+use crate::output::vtk::{
+    Field, FieldData, GHOST_ARRAY, HIDDEN_CELL, QuadMesh, write_unstructured,
+};
 use crate::scene::schema::{History, PressureLoad, Probe, ShellBoundary};
 use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
 
@@ -38,7 +41,7 @@ impl ShellModel {
     }
 }
 
-/// When an element is removed (DESIGN.md §4.2). A point has failed when D ≥ D_c.
+/// When an element is removed (docs/shell.md). A point has failed when D ≥ D_c.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Erosion {
     Never,
@@ -142,6 +145,9 @@ pub struct ShellPart {
     inertia: Vec<f64>,
     /// Fixed degrees of freedom per node (3 translations, 3 rotations).
     fixed: Vec<[bool; 6]>,
+    /// Per node, the drilling axis removed from its angular velocity ([`drill`]), from the
+    /// last evaluation.
+    drill: Vec<Option<V3>>,
     /// CSR node → (element, corner).
     adj_start: Vec<usize>,
     adj: Vec<(u32, u8)>,
@@ -309,6 +315,7 @@ impl ShellPart {
             mass,
             inertia,
             fixed,
+            drill: vec![None; nn],
             adj_start,
             adj,
             stress: vec![[0.0; 5]; np],
@@ -815,6 +822,17 @@ impl ShellPart {
                 }
             }
         }
+        let fixed = &self.fixed;
+        self.drill = (0..self.x.len())
+            .into_par_iter()
+            .map(|i| {
+                let around = adj[adj_start[i]..adj_start[i + 1]].iter().map(|&(e, _)| {
+                    let o = &outs[e as usize];
+                    (o.normal, o.area)
+                });
+                drill::axis(around, [fixed[i][3], fixed[i][4], fixed[i][5]])
+            })
+            .collect();
         // Work of the external force over the step: trapezoid in force, mid-step velocity.
         let mut dw = 0.0;
         for i in 0..self.x.len() {
@@ -855,6 +873,15 @@ impl ShellPart {
         }
     }
 
+    /// Keeps the angular velocity of every node on a smooth part of the surface tangent to it.
+    fn remove_drill(&mut self) {
+        for (w, axis) in self.w.iter_mut().zip(&self.drill) {
+            if let Some(a) = axis {
+                drill::remove(w, *a);
+            }
+        }
+    }
+
     /// Half kick: v ← v + dt/2 (F/m − c v), explicit in the damping term.
     fn kick_explicit(&mut self, dt: f64) {
         let c = self.damping;
@@ -880,6 +907,7 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
+        self.remove_drill();
         self.apply_prescribed(Some(dt));
     }
 
@@ -909,6 +937,7 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
+        self.remove_drill();
         self.apply_prescribed(None);
     }
 
@@ -956,6 +985,11 @@ impl ShellPart {
             }
         }
         let eroded: Vec<i32> = self.eroded.iter().map(|&b| b as i32).collect();
+        let ghost: Vec<u8> = self
+            .eroded
+            .iter()
+            .map(|&b| if b { HIDDEN_CELL } else { 0 })
+            .collect();
         let mut mesh = QuadMesh {
             points: &self.x,
             quads: &self.quads,
@@ -992,10 +1026,15 @@ impl ShellPart {
                 },
             ],
         };
-        if self.erosion != Erosion::Never {
+        if self.erosion != Erosion::Never || self.eroded.iter().any(|&b| b) {
             mesh.cell_fields.push(Field::Scalar {
                 name: "eroded",
                 data: FieldData::I32(&eroded),
+            });
+            // Eroded elements (and cut holes) are hidden by default; `eroded` shows them.
+            mesh.cell_fields.push(Field::Scalar {
+                name: GHOST_ARRAY,
+                data: FieldData::U8(&ghost),
             });
         }
         for (name, data) in layer_names.iter().zip(&layer_data) {
