@@ -487,6 +487,9 @@ pub struct ShellPart {
     /// Nodal forces and moments on node sets.
     #[serde(default)]
     pub load: Vec<ShellNodalLoad>,
+    /// Distributed loads on element sets, lumped to nodes consistently.
+    #[serde(default)]
+    pub surface_load: Vec<ShellSurfaceLoad>,
     /// Initial velocities, applied in order (a later table overrides an earlier one on the
     /// nodes both select).
     #[serde(default)]
@@ -524,8 +527,9 @@ pub enum ShellElement {
     Quad4,
 }
 
-/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true }`: exactly one selector.
-#[derive(Debug, Clone, Deserialize)]
+/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }`:
+/// exactly one selector.
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeSelector {
     /// Nodes inside the box (initial positions, faces included).
@@ -538,6 +542,23 @@ pub struct NodeSelector {
     /// Every boundary node (edges of one quad).
     #[serde(default)]
     pub boundary: Option<bool>,
+    /// Nodes within a distance of a plane (initial positions).
+    #[serde(default)]
+    pub plane: Option<PlaneSpec>,
+}
+
+/// `plane = { point = [..], normal = [..], distance = d }`: the nodes x with
+/// |(x − point)·n̂| ≤ d, n̂ the unit normal.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    /// [m]
+    pub point: Vec<f64>,
+    /// Any length but zero.
+    pub normal: Vec<f64>,
+    /// [m]; 0 if absent (the nodes on the plane, to 1e-9 of the mesh size).
+    #[serde(default)]
+    pub distance: f64,
 }
 
 /// What a support does to its nodes.
@@ -785,6 +806,21 @@ impl<'de> Deserialize<'de> for SupportFix {
 pub struct ShellSupport {
     pub nodes: NodeSelector,
     pub fix: SupportFix,
+}
+
+/// `[[part.surface_load]]`: a distributed load on the elements whose four corners are all in
+/// `nodes` (every element if absent): exactly one of `traction` and `pressure`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellSurfaceLoad {
+    #[serde(default)]
+    pub nodes: Option<NodeSelector>,
+    /// [Pa] force per unit initial area of fixed global direction, from t = 0.
+    #[serde(default)]
+    pub traction: Option<Vec<f64>>,
+    /// Follower pressure along the current normal.
+    #[serde(default)]
+    pub pressure: Option<PressureLoad>,
 }
 
 /// `[[part.initial]]`: the velocity of a node set at t = 0 (every node if `nodes` is absent);

@@ -800,7 +800,11 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
              [[part.support]] tables",
         ));
     }
-    if sh.support.is_empty() && sh.load.is_empty() && sh.initial.is_empty() {
+    if sh.support.is_empty()
+        && sh.load.is_empty()
+        && sh.initial.is_empty()
+        && sh.surface_load.is_empty()
+    {
         return Ok(());
     }
     let mesh = crate::shell::scene_mesh(&s.file, &sh.mesh);
@@ -828,14 +832,34 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
             sel.region.is_some(),
             sel.edge.is_some(),
             sel.boundary.is_some(),
+            sel.plane.is_some(),
         ];
         if given.iter().filter(|&&g| g).count() != 1 {
             return Err(src.error(
                 &np,
-                "a node set needs exactly one of box, edge, boundary",
+                "a node set needs exactly one of box, edge, boundary, plane",
                 "write nodes = { box = { min = [x, y, z], max = [x, y, z] } }, \
-                 nodes = { edge = \"-x\" } or nodes = { boundary = true }",
+                 nodes = { edge = \"-x\" }, nodes = { boundary = true } or \
+                 nodes = { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } }",
             ));
+        }
+        if let Some(pl) = &sel.plane {
+            let pp = np.key("plane");
+            vector(src, &pp.key("point"), &pl.point, 3)?;
+            vector(src, &pp.key("normal"), &pl.normal, 3)?;
+            if pl.normal.iter().all(|&c| c == 0.0) {
+                return Err(src.error(
+                    &pp.key("normal"),
+                    "a zero normal defines no plane",
+                    "give the plane's normal, e.g. normal = [0.0, 0.0, 1.0] (any length)",
+                ));
+            }
+            nonneg(
+                src,
+                &pp.key("distance"),
+                pl.distance,
+                "the largest distance from the plane in m, or remove it for the nodes on it",
+            )?;
         }
         if let Some(b) = &sel.region {
             boxed(src, &np.key("box"), b, 3)?;
@@ -894,6 +918,32 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 displacement,
             } => prescribed_motion(src, &fp, velocity, displacement)?,
             _ => {}
+        }
+    }
+    for (i, sl) in sh.surface_load.iter().enumerate() {
+        let lp = p.key("surface_load").index(i);
+        match (&sl.traction, &sl.pressure) {
+            (Some(t), None) => vector(src, &lp.key("traction"), t, 3)?,
+            (None, Some(q)) => pressure_load(src, &lp.key("pressure"), q)?,
+            _ => {
+                return Err(src.error(
+                    &lp,
+                    "a surface load needs exactly one of traction and pressure",
+                    "write traction = [tx, ty, tz] (Pa, fixed direction) or pressure = { value = \
+                     <Pa> } (along the current normal); two loads take two tables",
+                ));
+            }
+        }
+        if let Some(sel) = &sl.nodes {
+            let nodes = crate::shell::nodeset::select(&mesh, sel);
+            if crate::shell::nodeset::elements_within(&mesh, &nodes).is_empty() {
+                return Err(src.error(
+                    &lp.key("nodes"),
+                    "no element has all four corners in the node set",
+                    "enlarge the set to cover the loaded elements (or remove nodes to load \
+                     every element)",
+                ));
+            }
         }
     }
     for (i, init) in sh.initial.iter().enumerate() {

@@ -1,6 +1,6 @@
 //! Node sets of a shell mesh chosen by the scene: a box, an edge of the mesh's bounding
-//! rectangle (an end ring of a channel), or the whole boundary; and the degrees of freedom a
-//! support fixes.
+//! rectangle (an end ring of a channel), the whole boundary, or a slab about a plane; the
+//! elements a node set holds; and the degrees of freedom a support fixes.
 
 use super::mesh::Mesh;
 use crate::scene::schema::{NodeSelector, SupportFix};
@@ -23,9 +23,26 @@ pub fn select(mesh: &Mesh, sel: &NodeSelector) -> Vec<usize> {
             let at = if max { hi[k] } else { lo[k] };
             return on[i] && (x[k] - at).abs() <= tol;
         }
+        if let Some(p) = &sel.plane {
+            let n = [p.normal[0], p.normal[1], p.normal[2]];
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            let d: f64 = (0..3).map(|k| (x[k] - p.point[k]) * n[k]).sum::<f64>() / len;
+            return d.abs() <= p.distance + tol;
+        }
         sel.boundary == Some(true) && on[i]
     };
     (0..mesh.nodes.len()).filter(|&i| keep(i)).collect()
+}
+
+/// The elements whose four corners are all among `nodes` (sorted node indices).
+pub fn elements_within(mesh: &Mesh, nodes: &[usize]) -> Vec<usize> {
+    let mut inside = vec![false; mesh.nodes.len()];
+    for &i in nodes {
+        inside[i] = true;
+    }
+    (0..mesh.quads.len())
+        .filter(|&e| mesh.quads[e].iter().all(|&i| inside[i as usize]))
+        .collect()
 }
 
 /// "-x" → (0, false), "+y" → (1, true), "+z" → (2, true); None for anything else. The
