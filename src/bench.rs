@@ -430,3 +430,99 @@ pub fn coupled_channel(particles: usize, steps: usize) -> Result<CoupledReport> 
         phases: phases(&sim),
     })
 }
+
+/// A periodic D2Q9 lattice of nx × ny nodes with a small shear wave (TRT or BGK at τ = 0.8),
+/// the load of `rupture bench --lbm`.
+pub fn lbm_periodic(nx: usize, ny: usize, bgk: bool) -> crate::lbm::Lattice {
+    use crate::lbm::{Bgk, CollisionModel, Faces, Lattice};
+    let collision = if bgk {
+        CollisionModel::Bgk(Bgk::new(0.8))
+    } else {
+        CollisionModel::default_for(0.8)
+    };
+    let mut lat = Lattice::new(nx, ny, Faces::PERIODIC, collision).expect("periodic faces");
+    let k = 2.0 * std::f64::consts::PI / ny as f64;
+    lat.set_equilibrium(|_, y| (1.0, [1e-3 * (k * y as f64).sin(), 0.0]));
+    lat
+}
+
+/// Memory bandwidth the LBM figure is compared with: a STREAM triad on 2 threads of this
+/// machine class, bytes/s.
+pub const TRIAD_BANDWIDTH: f64 = 22e9;
+
+pub struct LbmReport {
+    pub nx: usize,
+    pub ny: usize,
+    pub collision: &'static str,
+    pub steps: usize,
+    pub seconds: f64,
+    pub threads: usize,
+    /// 1-, 5- and 15-minute load averages when the timing ended.
+    pub load: Option<String>,
+}
+
+impl LbmReport {
+    pub fn mlups(&self) -> f64 {
+        (self.nx * self.ny * self.steps) as f64 / self.seconds / 1e6
+    }
+}
+
+impl fmt::Display for LbmReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let b = crate::lbm::Lattice::BYTES_PER_UPDATE as f64;
+        let mlups = self.mlups();
+        writeln!(
+            f,
+            "LBM step, D2Q9 {} f64, periodic {} × {}, two-lattice pull, {} thread(s)",
+            self.collision, self.nx, self.ny, self.threads
+        )?;
+        writeln!(f, "  timed steps          {:>12}", self.steps)?;
+        writeln!(f, "  wall time            {:>12.3} s", self.seconds)?;
+        writeln!(f, "  MLUPS                {:>12.2}", mlups)?;
+        writeln!(
+            f,
+            "  bytes/update         {:>12.0} B (+{:.0} B write-allocate)",
+            b,
+            b / 2.0
+        )?;
+        let bw = mlups * 1e6 * b;
+        writeln!(
+            f,
+            "  bandwidth            {:>12.2} GB/s = {:.0} % of the {:.0} GB/s triad ({:.0} % with write-allocate)",
+            bw / 1e9,
+            100.0 * bw / TRIAD_BANDWIDTH,
+            TRIAD_BANDWIDTH / 1e9,
+            150.0 * bw / TRIAD_BANDWIDTH
+        )?;
+        if let Some(l) = &self.load {
+            writeln!(f, "  load average         {:>12}", l)?;
+        }
+        Ok(())
+    }
+}
+
+fn load_average() -> Option<String> {
+    let s = std::fs::read_to_string("/proc/loadavg").ok()?;
+    Some(s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+}
+
+/// Times `steps` LBM steps after two warm-up steps.
+pub fn lbm_step(nx: usize, ny: usize, steps: usize, bgk: bool) -> LbmReport {
+    let mut lat = lbm_periodic(nx, ny, bgk);
+    lat.step();
+    lat.step();
+    let start = Instant::now();
+    for _ in 0..steps {
+        lat.step();
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    LbmReport {
+        nx,
+        ny,
+        collision: if bgk { "BGK" } else { "TRT" },
+        steps,
+        seconds,
+        threads: rayon::current_num_threads(),
+        load: load_average(),
+    }
+}

@@ -10,7 +10,9 @@
 pub mod bench;
 pub mod contact;
 pub mod convergence;
+pub mod dem;
 pub mod geom;
+pub mod lbm;
 pub mod material;
 pub mod output;
 pub mod peri;

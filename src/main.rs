@@ -87,7 +87,7 @@ enum Command {
     /// Measure throughput: SPH particle-steps/s and pair interactions/s on a 3-D dam break;
     /// with --shell, shell element-updates/s instead (one-point and 2×2 quads, elastic and
     /// plastic plates); with --peri,
-    /// peridynamics bond-updates/s.
+    /// peridynamics bond-updates/s; with --lbm, lattice Boltzmann MLUPS.
     Bench {
         /// Liquid particles (approximate).
         #[arg(long, default_value_t = 100_000)]
@@ -114,6 +114,13 @@ enum Command {
         /// with about --particles liquid particles.
         #[arg(long, conflicts_with_all = ["shell", "peri"])]
         coupled: bool,
+        /// Time D2Q9 lattice Boltzmann steps instead (MLUPS, TRT and BGK, f64, periodic,
+        /// 5 × steps each).
+        #[arg(long, conflicts_with_all = ["shell", "peri", "coupled"])]
+        lbm: bool,
+        /// With --lbm: lattice nodes along x and y.
+        #[arg(long, num_args = 2, default_values_t = [2048, 1024])]
+        lbm_nodes: Vec<usize>,
     },
 }
 
@@ -260,8 +267,21 @@ fn dispatch(cmd: Command) -> Result<()> {
             peri,
             peri_particles,
             coupled,
+            lbm,
+            lbm_nodes,
         } => {
             let pool = pool(threads)?;
+            if lbm {
+                let (nx, ny) = (lbm_nodes[0], lbm_nodes[1]);
+                if nx * ny == 0 || nx.saturating_mul(ny) > 1 << 28 {
+                    anyhow::bail!("--lbm-nodes {nx} {ny}: give 1 to 2^28 nodes in all");
+                }
+                for bgk in [false, true] {
+                    let r = pool.install(|| rupture::bench::lbm_step(nx, ny, 5 * steps, bgk));
+                    print!("{r}");
+                }
+                return Ok(());
+            }
             if coupled {
                 let r = pool.install(|| rupture::bench::coupled_channel(particles, steps))?;
                 print!("{r}");

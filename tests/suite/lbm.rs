@@ -1,0 +1,224 @@
+//! D2Q9 lattice Boltzmann: shear-wave decay (viscosity), Poiseuille flow between halfway
+//! bounce-back walls (order of the wall error; TRT's exact wall placement), Zou–He faces and
+//! thread-count independence.
+
+use rupture::lbm::{Bgk, CollisionModel, Face, Faces, Lattice, Trt};
+
+/// Amplitude of the mode u_y = A sin(k x) on a one-row lattice, by projection.
+fn shear_amplitude(lat: &Lattice, k: f64) -> f64 {
+    let nx = lat.nx();
+    (0..nx)
+        .map(|x| lat.node(x, 0).1[1] * (k * x as f64).sin())
+        .sum::<f64>()
+        * 2.0
+        / nx as f64
+}
+
+/// The viscosity a decaying shear wave u_y = U sin(2π x/L) measures on a periodic L × 1
+/// lattice (one row: every node but the two ends takes the branch-free loop):
+/// A(t) = A(0) exp(−ν k² t) fitted between t1 and t2.
+fn shear_wave_viscosity(collision: CollisionModel, l: usize) -> f64 {
+    let k = 2.0 * std::f64::consts::PI / l as f64;
+    let mut lat = Lattice::new(l, 1, Faces::PERIODIC, collision).expect("lattice");
+    lat.set_equilibrium(|x, _| (1.0, [0.0, 1e-3 * (k * x as f64).sin()]));
+    let nu = (collision.tau() - 0.5) / 3.0;
+    // Skip the start-up of the non-equilibrium part (a few relaxation times), then fit over
+    // a quarter of the decay time.
+    let t_decay = 1.0 / (nu * k * k);
+    for _ in 0..50 {
+        lat.step();
+    }
+    let a1 = shear_amplitude(&lat, k);
+    let n = (0.25 * t_decay) as usize;
+    for _ in 0..n {
+        lat.step();
+    }
+    let a2 = shear_amplitude(&lat, k);
+    (a1 / a2).ln() / (k * k * n as f64)
+}
+
+/// ν = (τ − ½)/3 to 1e-4 relative. The lattice's deviation is a k² (hyper-viscous) term
+/// of the Chapman–Enskog expansion that grows with τ: L = 256 nodes (k² ≈ 6e-4) keeps it
+/// below 1e-4 up to τ = 1 and L = 512 at τ = 1.5 (where 256 nodes measured 1.5e-4 for BGK).
+#[test]
+fn lbm_shear_wave_decay_matches_viscosity() {
+    for tau in [0.6, 0.8, 1.0, 1.5] {
+        let nu = (tau - 0.5) / 3.0;
+        for c in [
+            CollisionModel::Bgk(Bgk::new(tau)),
+            CollisionModel::default_for(tau),
+        ] {
+            let l = if tau > 1.0 { 512 } else { 256 };
+            let measured = shear_wave_viscosity(c, l);
+            let rel = (measured / nu - 1.0).abs();
+            eprintln!("shear wave {c:?} L = {l}: relative ν error {rel:.2e}");
+            assert!(rel < 1e-4, "{c:?}: ν {measured:.8} vs {nu:.8} ({rel:.2e})");
+        }
+    }
+}
+
+/// Steady body-force-driven channel of `h` nodes across x between walls at x = −½ and
+/// h − ½, flowing along the periodic y; returns the largest |u − u_exact| relative to
+/// u_max = F h²/(8ν), u_exact = F s (h − s)/(2ν), s = x + ½.
+fn poiseuille_error(collision: CollisionModel, h: usize) -> f64 {
+    let faces = Faces {
+        west: Face::WALL,
+        east: Face::WALL,
+        south: Face::Periodic,
+        north: Face::Periodic,
+    };
+    let mut lat = Lattice::new(h, 1, faces, collision).expect("lattice");
+    let nu = (collision.tau() - 0.5) / 3.0;
+    let hf = h as f64;
+    // u_max = 0.01 at every resolution keeps the Mach number and its O(Ma²) error fixed.
+    let umax = 0.01;
+    let force = 8.0 * nu * umax / (hf * hf);
+    lat.geo.force = [0.0, force];
+    let exact = |x: usize| {
+        let s = x as f64 + 0.5;
+        force * s * (hf - s) / (2.0 * nu)
+    };
+    // Start from the exact profile; the lattice relaxes to its own steady state in a few
+    // diffusion times h²/ν.
+    lat.set_equilibrium(|x, _| (1.0, [0.0, exact(x)]));
+    let mut last = f64::INFINITY;
+    for _ in 0..10_000 {
+        for _ in 0..200 {
+            lat.step();
+        }
+        let u = lat.node(h / 2, 0).1[1];
+        if (u - last).abs() < 1e-14 * umax {
+            break;
+        }
+        last = u;
+    }
+    (0..h)
+        .map(|x| (lat.node(x, 0).1[1] - exact(x)).abs() / umax)
+        .fold(0.0, f64::max)
+}
+
+/// BGK at τ = 1 (Λ = 1/4): the bounce-back wall sits off the halfway point by a distance
+/// fixed in lattice units, so the profile error relative to u_max falls as h⁻². Asserted:
+/// observed order ≥ 1.9 between each pair of h = 8, 16, 32, 64.
+#[test]
+fn lbm_poiseuille_bgk_converges_second_order() {
+    let hs = [8, 16, 32, 64];
+    let errors: Vec<f64> = hs
+        .iter()
+        .map(|&h| poiseuille_error(CollisionModel::Bgk(Bgk::new(1.0)), h))
+        .collect();
+    eprintln!("Poiseuille BGK τ = 1, h = {hs:?}: errors {errors:?}");
+    for k in 1..hs.len() {
+        let order = (errors[k - 1] / errors[k]).ln() / 2f64.ln();
+        assert!(
+            order >= 1.9,
+            "errors {errors:?}: order {order:.3} between h = {} and {}",
+            hs[k - 1],
+            hs[k]
+        );
+    }
+    assert!(errors[0] < 0.05, "h = 8 error {:.3e}", errors[0]);
+}
+
+/// TRT with Λ = 3/16 reproduces the parabola exactly at any τ (Ginzburg & d'Humières 2003):
+/// only round-off and the steady-state tolerance remain, at h = 8 already.
+#[test]
+fn lbm_poiseuille_trt_walls_are_exact() {
+    for tau in [0.6, 1.0, 2.0] {
+        let e = poiseuille_error(CollisionModel::Trt(Trt::new(tau, Trt::WALL_MAGIC)), 8);
+        eprintln!("Poiseuille TRT τ = {tau}, h = 8: error {e:.2e}");
+        assert!(e < 1e-9, "τ = {tau}: error {e:.3e} of u_max");
+    }
+}
+
+/// A velocity face (u_in) at x⁻ and a pressure face (ρ = 1) at x⁺ with periodic y: the flow
+/// is uniform, so the Zou–He faces must hold u = u_in and ρ = 1 at every node to round-off.
+#[test]
+fn lbm_zou_he_faces_carry_uniform_flow() {
+    let u_in = 0.02;
+    let faces = Faces {
+        west: Face::Velocity { u: [u_in, 0.0] },
+        east: Face::Pressure { rho: 1.0 },
+        south: Face::Periodic,
+        north: Face::Periodic,
+    };
+    let mut lat = Lattice::new(32, 6, faces, CollisionModel::default_for(0.8)).expect("lattice");
+    lat.set_equilibrium(|_, _| (1.0, [u_in, 0.0]));
+    for _ in 0..500 {
+        lat.step();
+    }
+    let (rho, u) = lat.fields();
+    for k in 0..rho.len() {
+        assert!((rho[k] - 1.0).abs() < 1e-12, "node {k}: ρ {}", rho[k]);
+        assert!((u[k][0] - u_in).abs() < 1e-12 && u[k][1].abs() < 1e-12);
+    }
+}
+
+/// Pressure faces ρ_in, ρ_out drive a channel between walls: at mid-length the profile is
+/// Poiseuille's for the gradient c_s² Δρ / (nx − 1). Tolerance 1 %: the density (hence the
+/// velocity) varies by Δρ = 1e-3 along the channel and the faces' Zou–He closure assumes a
+/// zero tangential velocity at the corner nodes.
+#[test]
+fn lbm_pressure_faces_drive_poiseuille() {
+    let (nx, h) = (64, 16);
+    let (rin, rout) = (1.0005, 0.9995);
+    let faces = Faces {
+        west: Face::Pressure { rho: rin },
+        east: Face::Pressure { rho: rout },
+        south: Face::WALL,
+        north: Face::WALL,
+    };
+    let tau = 0.9;
+    let mut lat = Lattice::new(nx, h, faces, CollisionModel::default_for(tau)).expect("lattice");
+    for _ in 0..20_000 {
+        lat.step();
+    }
+    let nu = (tau - 0.5) / 3.0;
+    let grad = (rin - rout) / 3.0 / (nx - 1) as f64;
+    let hf = h as f64;
+    let umax = grad * hf * hf / (8.0 * nu);
+    for y in 0..h {
+        let s = y as f64 + 0.5;
+        let exact = grad * s * (hf - s) / (2.0 * nu);
+        let u = lat.node(nx / 2, y).1[0];
+        assert!(
+            (u - exact).abs() < 0.01 * umax,
+            "y = {y}: u {u:e} vs {exact:e}"
+        );
+    }
+}
+
+/// Rows are independent work items: 1 and 2 threads give bit-identical populations on a
+/// lattice that exercises every path (obstacles, walls, open faces, body force).
+#[test]
+fn lbm_results_do_not_depend_on_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        pool.install(|| {
+            let faces = Faces {
+                west: Face::Velocity { u: [0.01, 0.0] },
+                east: Face::Pressure { rho: 1.0 },
+                south: Face::WALL,
+                north: Face::Wall {
+                    velocity: [0.02, 0.0],
+                },
+            };
+            let mut lat = Lattice::new(60, 40, faces, CollisionModel::default_for(0.7)).unwrap();
+            lat.set_solid(|x, y| (x as f64 - 20.0).powi(2) + (y as f64 - 18.0).powi(2) < 36.0);
+            lat.geo.force = [1e-6, -2e-6];
+            for _ in 0..300 {
+                lat.step();
+            }
+            lat.populations().to_vec()
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.iter().all(|v| v.is_finite()));
+    assert!(
+        a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+        "1 and 2 threads differ"
+    );
+}
