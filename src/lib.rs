@@ -12,6 +12,7 @@ pub mod contact;
 pub mod convergence;
 pub mod dem;
 pub mod geom;
+pub mod grid;
 pub mod lbm;
 pub mod material;
 pub mod output;
