@@ -149,11 +149,12 @@ enum Command {
     /// Measure throughput: SPH particle-steps/s and pair interactions/s on a 3-D dam break;
     /// with --shell, shell element-updates/s instead (one-point and 2×2 quads, elastic and
     /// plastic plates); with --peri,
-    /// peridynamics bond-updates/s.
+    /// peridynamics bond-updates/s; with --lbm, lattice Boltzmann MLUPS.
     #[command(after_help = "Examples:\n  \
         rupture bench --particles 100000\n  \
         rupture bench --shell --threads 1\n  \
-        rupture bench --coupled --particles 250000 --steps 10")]
+        rupture bench --coupled --particles 250000 --steps 10\n  \
+        rupture bench --lbm --threads 2")]
     Bench {
         /// Liquid particles (approximate).
         #[arg(long, default_value_t = 100_000)]
@@ -187,6 +188,13 @@ enum Command {
         /// With --grid: cells along x, y, z.
         #[arg(long, num_args = 3, default_values_t = [288, 144, 108])]
         grid_cells: Vec<usize>,
+        /// Time D2Q9 lattice Boltzmann steps instead (MLUPS, TRT and BGK, f64, periodic,
+        /// 5 × steps each).
+        #[arg(long, conflicts_with_all = ["shell", "peri", "coupled", "grid"])]
+        lbm: bool,
+        /// With --lbm: lattice nodes along x and y.
+        #[arg(long, num_args = 2, default_values_t = [2048, 1024])]
+        lbm_nodes: Vec<usize>,
     },
 }
 
@@ -361,12 +369,25 @@ fn dispatch(cmd: Command) -> Result<()> {
             coupled,
             grid,
             grid_cells,
+            lbm,
+            lbm_nodes,
         } => {
             let pool = pool(threads)?;
             if grid {
                 let c = [grid_cells[0], grid_cells[1], grid_cells[2]];
                 let r = pool.install(|| rupture::bench::grid_step(c, steps.max(1)));
                 print!("{r}");
+                return Ok(());
+            }
+            if lbm {
+                let (nx, ny) = (lbm_nodes[0], lbm_nodes[1]);
+                if nx * ny == 0 || nx.saturating_mul(ny) > 1 << 28 {
+                    anyhow::bail!("--lbm-nodes {nx} {ny}: give 1 to 2^28 nodes in all");
+                }
+                for bgk in [false, true] {
+                    let r = pool.install(|| rupture::bench::lbm_step(nx, ny, 5 * steps, bgk));
+                    print!("{r}");
+                }
                 return Ok(());
             }
             if coupled {
