@@ -159,7 +159,13 @@ pub fn study(
             steps: summary.steps,
         });
     }
-    let mut csv = CsvSeries::new(["spacing", "particles", "error", "wall_seconds", "steps"]);
+    let mut csv = CsvSeries::with_units([
+        ("spacing", "m", false),
+        ("particles", "", true),
+        ("error", "1", false),
+        ("wall_seconds", "s", false),
+        ("steps", "", true),
+    ]);
     for l in &table {
         csv.push(vec![
             l.spacing,
@@ -275,7 +281,13 @@ pub fn hencky_study(
         }
         rows.extend(crate::peri::hencky_convergence(&[spec]));
     }
-    let mut csv = CsvSeries::new(["spacing", "horizon", "particles", "error", "wall_seconds"]);
+    let mut csv = CsvSeries::with_units([
+        ("spacing", "m", false),
+        ("horizon", "m", false),
+        ("particles", "", true),
+        ("error", "1", false),
+        ("wall_seconds", "s", false),
+    ]);
     for r in &rows {
         csv.push(vec![
             r.spacing,
@@ -446,7 +458,14 @@ pub fn grid_study(
             });
         }
     }
-    let mut csv = CsvSeries::new(["spacing", "element", "value", "wall_seconds", "steps"]);
+    // `value` has the unit of the probe column studied, which this table does not know.
+    let mut csv = CsvSeries::with_units([
+        ("spacing", "m", false),
+        ("element", "m", false),
+        ("value", "", false),
+        ("wall_seconds", "s", false),
+        ("steps", "", true),
+    ]);
     for c in &table {
         csv.push(vec![
             c.spacing,

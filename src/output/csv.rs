@@ -1,8 +1,12 @@
 //! CSV time series (one header line, then rows of numbers), rewritten whole on each write.
 //!
 //! Values use `{:.12e}`: 13 significant digits, enough for diagnostics and for restarts to
-//! compare times, at a fixed width that keeps columns aligned. Header names containing a
-//! comma, quote or line break are quoted (RFC 4180 style).
+//! compare times, at a fixed width that keeps columns aligned; integer columns (counts) are
+//! written as integers. Header names containing a comma, quote or line break are quoted
+//! (RFC 4180 style).
+//!
+//! Units: a column with a unit is headed `name [unit]` (docs/output.md). [`read_csv`] strips
+//! the bracket, so code and users look columns up by name alone.
 
 use std::fmt;
 use std::fs;
@@ -29,21 +33,51 @@ impl From<RowLengthError> for io::Error {
 #[derive(Debug, Clone, PartialEq)]
 pub struct CsvSeries {
     header: Vec<String>,
+    /// Per column: its unit ("" for none), written as ` [unit]` after the name.
+    units: Vec<String>,
+    /// Per column: written as an integer (a count or a step number).
+    integer: Vec<bool>,
     rows: Vec<Vec<f64>>,
 }
 
 impl CsvSeries {
     pub fn new<S: Into<String>>(header: impl IntoIterator<Item = S>) -> Self {
+        let header: Vec<String> = header.into_iter().map(Into::into).collect();
+        let n = header.len();
         Self {
-            header: header.into_iter().map(Into::into).collect(),
+            header,
+            units: vec![String::new(); n],
+            integer: vec![false; n],
             rows: Vec::new(),
         }
+    }
+
+    /// Columns with their units and integer flags: `(name, unit, integer)`, unit "" for none.
+    pub fn with_units<N: Into<String>, U: Into<String>>(
+        columns: impl IntoIterator<Item = (N, U, bool)>,
+    ) -> Self {
+        let mut s = Self::new(Vec::<String>::new());
+        for (n, u, int) in columns {
+            s.header.push(n.into());
+            s.units.push(u.into());
+            s.integer.push(int);
+        }
+        s
     }
 
     /// Reads a file written by [`write`](Self::write), e.g. to append to it after a restart.
     pub fn load(path: &Path) -> io::Result<Self> {
         let (header, rows) = read_csv(path)?;
-        Ok(Self { header, rows })
+        Ok(Self::new(header).with_rows(rows))
+    }
+
+    fn with_rows(mut self, rows: Vec<Vec<f64>>) -> Self {
+        self.rows = rows;
+        self
+    }
+
+    pub fn units(&self) -> &[String] {
+        &self.units
     }
 
     /// Appends a row; rejects (and does not store) a row of the wrong length.
@@ -90,10 +124,14 @@ impl fmt::Display for CsvSeries {
             if i > 0 {
                 f.write_str(",")?;
             }
-            if h.contains([',', '"', '\n', '\r']) {
-                write!(f, "\"{}\"", h.replace('"', "\"\""))?;
+            let cell = match self.units.get(i).filter(|u| !u.is_empty()) {
+                Some(u) => format!("{h} [{u}]"),
+                None => h.clone(),
+            };
+            if cell.contains([',', '"', '\n', '\r']) {
+                write!(f, "\"{}\"", cell.replace('"', "\"\""))?;
             } else {
-                f.write_str(h)?;
+                f.write_str(&cell)?;
             }
         }
         f.write_str("\n")?;
@@ -102,7 +140,11 @@ impl fmt::Display for CsvSeries {
                 if i > 0 {
                     f.write_str(",")?;
                 }
-                write!(f, "{v:.12e}")?;
+                if self.integer.get(i) == Some(&true) && v.is_finite() {
+                    write!(f, "{}", v.round() as i64)?;
+                } else {
+                    write!(f, "{v:.12e}")?;
+                }
             }
             f.write_str("\n")?;
         }
@@ -144,7 +186,21 @@ pub fn read_csv(path: &Path) -> io::Result<(Vec<String>, Vec<Vec<f64>>)> {
         }
         rows.push(row);
     }
-    Ok((header.names, rows))
+    let names = header
+        .names
+        .iter()
+        .map(|h| column_name(h).to_string())
+        .collect();
+    Ok((names, rows))
+}
+
+/// A header cell without its unit: `time [s]` → `time`; a cell without a bracket is kept.
+pub fn column_name(cell: &str) -> &str {
+    let cell = cell.trim();
+    match cell.strip_suffix(']').and_then(|c| c.rsplit_once(" [")) {
+        Some((name, _unit)) if !name.is_empty() => name,
+        _ => cell,
+    }
 }
 
 struct Header {
@@ -195,6 +251,30 @@ fn split_header(text: &str) -> Result<(Header, &str), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn units_in_the_header_integers_as_integers_and_readers_strip_the_bracket() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("g.csv");
+        let mut s = CsvSeries::with_units([
+            ("time", "s", false),
+            ("step", "", true),
+            ("area", "1", false),
+        ]);
+        s.push([0.5, 69.0, 0.25]).unwrap();
+        s.write(&path).unwrap();
+        let text = fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            text,
+            "time [s],step,area [1]\n5.000000000000e-1,69,2.500000000000e-1\n"
+        );
+        let (names, rows) = read_csv(&path).unwrap();
+        assert_eq!(names, ["time", "step", "area"]);
+        assert_eq!(rows, [[0.5, 69.0, 0.25]]);
+        assert_eq!(column_name("a.b [m/s]"), "a.b");
+        assert_eq!(column_name("[odd]"), "[odd]");
+        assert_eq!(column_name("plain"), "plain");
+    }
 
     #[test]
     fn round_trips_through_file() {

@@ -11,7 +11,7 @@ pub mod pvd;
 pub mod vtk;
 
 pub use atomic::{write_atomic, write_atomic_with};
-pub use csv::{CsvSeries, RowLengthError, read_csv};
+pub use csv::{CsvSeries, RowLengthError, column_name, read_csv};
 pub use plot::{PlotSpec, Series, SeriesStyle, plot_png};
 pub use pvd::{PvdCollection, PvdEntry};
 pub use vtk::{Field, FieldData, PointCloud, polydata_xml, write_polydata};

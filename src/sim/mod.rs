@@ -1,5 +1,6 @@
 //! The driver: one explicit clock for every part, the output schedule, probes, checkpoints.
 
+pub mod columns;
 pub mod part;
 pub mod progress;
 
@@ -94,6 +95,8 @@ pub struct Simulation {
     pub globals_series: CsvSeries,
     pvd: PvdCollection,
     pub timers: Timers,
+    /// The scene's dimension, for the units of per-depth sums and 2-D forces.
+    dimension: usize,
 }
 
 impl Simulation {
@@ -125,16 +128,8 @@ impl Simulation {
             },
             initialised: false,
             probe_series: None,
-            globals_series: CsvSeries::new([
-                "time",
-                "step",
-                "dt",
-                "kinetic",
-                "potential",
-                "mass",
-                "max_pressure",
-                "max_speed",
-            ]),
+            globals_series: CsvSeries::with_units(columns::globals(run.dimension)),
+            dimension: run.dimension,
             pvd,
             timers: Timers::default(),
         }
@@ -340,9 +335,10 @@ impl Simulation {
                 }
             }
         }
-        let series = self
-            .probe_series
-            .get_or_insert_with(|| CsvSeries::new(names));
+        let series = match &mut self.probe_series {
+            Some(s) => s,
+            None => self.probe_series.insert(self.probe_columns(names)),
+        };
         // Same probes every row: the lengths match by construction.
         let _ = series.push(row);
         let g = self
@@ -449,7 +445,7 @@ impl Simulation {
         self.clock = ck.clock;
         // Keep the probe set of this scene: the header is rebuilt by the next sample.
         if !ck.probe_rows.is_empty() {
-            let mut probe = CsvSeries::new(self.probe_header());
+            let mut probe = self.probe_columns(self.probe_header());
             for r in ck.probe_rows {
                 probe.push(r).map_err(|_| {
                     RunError::Restart("the scene's probes differ from the checkpoint's".into())
@@ -467,6 +463,27 @@ impl Simulation {
         }
         self.initialised = true;
         Ok(())
+    }
+
+    /// An empty `probes.csv` series of these columns (`time` first), with their units.
+    fn probe_columns(&self, names: Vec<String>) -> CsvSeries {
+        let unit = |name: &str| {
+            if name == "time" {
+                return ("s", false);
+            }
+            let exact = self.probes.iter().find(|p| name == p.name());
+            exact
+                .or_else(|| {
+                    self.probes
+                        .iter()
+                        .find(|p| name.starts_with(&format!("{}.", p.name())))
+                })
+                .map_or(("", false), |p| columns::probe(p, name, self.dimension))
+        };
+        CsvSeries::with_units(names.into_iter().map(|n| {
+            let (u, int) = unit(&n);
+            (n, u, int)
+        }))
     }
 
     fn probe_header(&self) -> Vec<String> {

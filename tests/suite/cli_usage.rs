@@ -256,6 +256,11 @@ fn run_writes_the_scene_as_run_and_a_log() {
     assert!(quiet.is_empty(), "-q printed:\n{quiet}");
     let log = std::fs::read_to_string(out.join("run.log")).unwrap();
     assert!(log.contains("threads: 1"), "{log}");
+    // CSV headers carry units; readers strip them.
+    let probes = std::fs::read_to_string(out.join("probes.csv")).unwrap();
+    assert!(probes.starts_with("time [s],front [m]\n"), "{probes}");
+    let (names, _) = rupture::output::read_csv(&out.join("probes.csv")).unwrap();
+    assert_eq!(names, ["time", "front"]);
     assert!(
         log.contains("stable step:") && log.contains("done: t ="),
         "{log}"

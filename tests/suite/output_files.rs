@@ -222,7 +222,26 @@ fn frames_and_series_read_back() {
     // indexing columns keep working), a row per sample, mass conserved.
     let text = std::fs::read_to_string(dir.join("globals.csv")).unwrap();
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let cells: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    // Units in brackets (per metre of depth in 2-D); a count has none.
+    assert_eq!(
+        cells[..8.min(cells.len())],
+        [
+            "time [s]",
+            "step",
+            "dt [s]",
+            "kinetic [J/m]",
+            "potential [J/m]",
+            "mass [kg/m]",
+            "max_pressure [Pa]",
+            "max_speed [m/s]"
+        ],
+        "globals.csv header"
+    );
+    let header: Vec<&str> = cells
+        .iter()
+        .map(|c| rupture::output::column_name(c))
+        .collect();
     assert_eq!(
         header[..GLOBALS.len().min(header.len())],
         GLOBALS,
@@ -241,6 +260,14 @@ fn frames_and_series_read_back() {
         })
         .collect();
     assert!(rows.len() >= 3, "{text}");
+    // The step number is written as an integer (not 6.9e1).
+    for l in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+        let step = l.split(',').nth(1).unwrap_or("");
+        assert!(
+            !step.is_empty() && step.bytes().all(|b| b.is_ascii_digit()),
+            "step `{step}` in globals.csv"
+        );
+    }
     assert_eq!(rows.len(), sim.globals_series.rows().len());
     let m0 = rows[0][MASS];
     assert!(m0 > 0.0, "{text}");

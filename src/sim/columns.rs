@@ -1,0 +1,50 @@
+//! Units of the CSV columns the driver writes (`name [unit]` headers, docs/output.md).
+
+use crate::scene::schema::{Probe, Quantity};
+
+/// The columns of `globals.csv`: (name, unit, integer). In 2-D the sums are per metre of depth.
+pub fn globals(dimension: usize) -> [(&'static str, &'static str, bool); 8] {
+    let (energy, mass) = if dimension == 2 {
+        ("J/m", "kg/m")
+    } else {
+        ("J", "kg")
+    };
+    [
+        ("time", "s", false),
+        ("step", "", true),
+        ("dt", "s", false),
+        ("kinetic", energy, false),
+        ("potential", energy, false),
+        ("mass", mass, false),
+        ("max_pressure", "Pa", false),
+        ("max_speed", "m/s", false),
+    ]
+}
+
+/// Unit and integer flag of the probe column `column` that `probe` writes ("" where the
+/// column is not one this table knows: it is then written without a bracket).
+pub fn probe(probe: &Probe, column: &str, dimension: usize) -> (&'static str, bool) {
+    let suffix = column
+        .strip_prefix(probe.name())
+        .map_or(column, |s| s.trim_start_matches('.'));
+    match probe {
+        Probe::Point(p) => match p.quantity {
+            Quantity::Pressure => ("Pa", false),
+            Quantity::Density => ("kg/m³", false),
+            Quantity::Velocity => ("m/s", false),
+        },
+        Probe::Front(_) | Probe::NodeDisplacement(_) => ("m", false),
+        Probe::WallForce(_) => (if dimension == 2 { "N/m" } else { "N" }, false),
+        Probe::ShellEnergy(_) | Probe::Rupture(_) => match suffix {
+            "kinetic" | "internal" | "hourglass" | "external_work" | "damping" | "plastic" => {
+                ("J", false)
+            }
+            "eroded" => ("", true),
+            "first_failure_time" => ("s", false),
+            "eroded_area" | "failed_area" | "failure_origin" | "max_damage" | "broken_bonds" => {
+                ("1", false)
+            }
+            _ => ("", false),
+        },
+    }
+}
