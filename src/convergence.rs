@@ -188,7 +188,7 @@ pub fn study(
         &PlotSpec {
             title: title.clone(),
             x_label: "particle spacing dx [m]".into(),
-            y_label: "mean relative error".into(),
+            y_label: "mean relative error [1]".into(),
             log_x: true,
             log_y: true,
             series: vec![Series {
@@ -205,7 +205,7 @@ pub fn study(
         &PlotSpec {
             title: format!("{title}: cost"),
             x_label: "wall time [s]".into(),
-            y_label: "mean relative error".into(),
+            y_label: "mean relative error [1]".into(),
             log_x: true,
             log_y: true,
             series: vec![Series {
@@ -240,6 +240,11 @@ pub fn format_table(table: &[Level]) -> String {
             "{:>12.4e} {:>10} {:>12.4e} {:>8} {:>10.2} {:>8}\n",
             l.spacing, l.particles, l.error, order, l.wall_seconds, l.steps
         );
+    }
+    if table.len() > 1 {
+        s += "order: log(error ratio) / log(dx ratio) against the scene's [[reference]] data; \
+              against an experiment (not a converged solution) the error does not vanish as dx \
+              falls, so this measures the approach to the data, not the scheme's order\n";
     }
     s
 }
@@ -325,7 +330,7 @@ pub fn hencky_study(
             &PlotSpec {
                 title,
                 x_label: x_label.into(),
-                y_label: "|w0 / w0_Hencky − 1|".into(),
+                y_label: "|w0 / w0_Hencky − 1| [1]".into(),
                 log_x: true,
                 log_y: true,
                 series: vec![Series {
@@ -413,6 +418,7 @@ pub fn grid_study(
             )
         })?;
     let mut table = Vec::new();
+    let mut unit = String::new();
     for e in (0..levels).rev() {
         let c = cells.map(|n| ((n as f64 / ratio.powi(e as i32)).round() as usize).max(1));
         let element = size / c[0] as f64;
@@ -439,11 +445,13 @@ pub fn grid_study(
                 .run()
                 .with_context(|| format!("run at dx = {spacing:e}, element {element:e}"))?;
             let wall_seconds = started.elapsed().as_secs_f64();
-            let column = sim
-                .probe_series
-                .as_ref()
+            let series = sim.probe_series.as_ref();
+            let column = series
                 .and_then(|p| p.column(quantity))
                 .with_context(|| format!("no probe column `{quantity}` in the scene"))?;
+            if let Some(i) = series.and_then(|p| p.header().iter().position(|h| h == quantity)) {
+                unit = series.map_or(String::new(), |p| p.units()[i].clone());
+            }
             let value = column
                 .iter()
                 .copied()
@@ -458,11 +466,11 @@ pub fn grid_study(
             });
         }
     }
-    // `value` has the unit of the probe column studied, which this table does not know.
+    // `value` has the unit of the probe column studied.
     let mut csv = CsvSeries::with_units([
         ("spacing", "m", false),
         ("element", "m", false),
-        ("value", "", false),
+        ("value", unit.as_str(), false),
         ("wall_seconds", "s", false),
         ("steps", "", true),
     ]);
@@ -485,7 +493,11 @@ pub fn grid_study(
         &PlotSpec {
             title: format!("peak {quantity} by particle spacing and element size"),
             x_label: "particle spacing dx [m]".into(),
-            y_label: format!("peak {quantity}"),
+            y_label: if unit.is_empty() {
+                format!("peak {quantity}")
+            } else {
+                format!("peak {quantity} [{unit}]")
+            },
             log_x: true,
             log_y: false,
             series: elements

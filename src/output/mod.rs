@@ -6,6 +6,7 @@
 pub mod atomic;
 pub mod csv;
 pub mod fit;
+pub mod glyphs;
 pub mod plot;
 pub mod pvd;
 pub mod vtk;

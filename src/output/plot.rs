@@ -14,6 +14,7 @@ use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
 use super::atomic::write_atomic_with;
+use super::glyphs::Glyphs;
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -99,7 +100,7 @@ pub fn plot_png(path: &Path, spec: &PlotSpec, width: u32, height: u32) -> anyhow
     };
 
     write_atomic_with(path, ".png", |tmp| -> anyhow::Result<()> {
-        let root = BitMapBackend::new(tmp, (width, height)).into_drawing_area();
+        let root = Glyphs(BitMapBackend::new(tmp, (width, height))).into_drawing_area();
         let fmts = (
             &fx as &dyn Fn(&f64) -> String,
             &fy as &dyn Fn(&f64) -> String,
@@ -151,7 +152,7 @@ struct Layout {
 type Formatters<'f> = (&'f dyn Fn(&f64) -> String, &'f dyn Fn(&f64) -> String);
 
 fn draw<XR, YR>(
-    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    root: &DrawingArea<Glyphs<BitMapBackend<'_>>, plotters::coord::Shift>,
     spec: &PlotSpec,
     series: &[Vec<(f64, f64)>],
     layout: Layout,

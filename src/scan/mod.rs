@@ -530,6 +530,8 @@ impl Scan {
                             Some((numeric(&axes[0].values[a])?, y))
                         })
                         .filter(|p| p.1.is_finite())
+                        // −1 is the probes' "no failure yet": not a value to plot.
+                        .filter(|p| !(is_failure_column(name) && p.1 < 0.0))
                         .collect();
                     Series {
                         label: if label.is_empty() {
@@ -555,9 +557,9 @@ impl Scan {
             plot_png(
                 &self.out.join(format!("{file}.png")),
                 &PlotSpec {
-                    title: name.clone(),
-                    x_label: axes[0].key.clone(),
-                    y_label: name.clone(),
+                    title: format!("{} against {}", human_column(name), human_key(&axes[0].key)),
+                    x_label: human_key(&axes[0].key),
+                    y_label: human_column(name),
                     log_x: false,
                     log_y: false,
                     series,
@@ -567,6 +569,49 @@ impl Scan {
             )?;
         }
         Ok(())
+    }
+}
+
+/// Result columns whose −1 means "no failure" (the `rupture` probe's).
+fn is_failure_column(name: &str) -> bool {
+    name.contains("first_failure_time") || name.contains("failure_origin")
+}
+
+/// A scene key path as an axis label: its last key in words with the unit the key tables give,
+/// `material[0].sound_speed` → `sound speed [m/s]`.
+pub fn human_key(path: &str) -> String {
+    let last = path
+        .rsplit('.')
+        .find(|s| !s.chars().all(|c| c.is_ascii_digit()))
+        .unwrap_or(path);
+    let last = last.split('[').next().unwrap_or(last);
+    let unit = crate::scene::keys::sections()
+        .iter()
+        .flat_map(|s| s.keys.iter())
+        .find(|k| k.name == last)
+        .map(|k| k.unit)
+        .filter(|u| !u.is_empty() && *u != "–" && !u.contains(','));
+    let words = last.replace('_', " ");
+    match unit {
+        Some(u) => format!("{words} [{u}]"),
+        None => words,
+    }
+}
+
+/// A result column `COLUMN.REDUCE` as an axis label: `centre.z.max` → `centre.z, max [m]`
+/// where the probe column's suffix has a known unit.
+pub fn human_column(name: &str) -> String {
+    let (column, reduce) = name.rsplit_once('.').unwrap_or((name, ""));
+    let suffix = column.rsplit('.').next().unwrap_or(column);
+    let unit = crate::sim::columns::unit_of_suffix(suffix, reduce);
+    let text = if reduce.is_empty() {
+        column.to_string()
+    } else {
+        format!("{column}, {}", reduce.replace('_', " "))
+    };
+    match unit {
+        Some(u) => format!("{text} [{u}]"),
+        None => text,
     }
 }
 

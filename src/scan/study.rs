@@ -69,6 +69,9 @@ pub struct Summary {
     pub critical_time: Option<f64>,
 }
 
+/// Fewest points a fit is drawn and reported for.
+pub const MIN_FIT_POINTS: usize = 3;
+
 /// Fits per thickness, thicknesses in increasing order.
 pub fn summarise(outcomes: &[Outcome]) -> Vec<Summary> {
     let mut thicknesses: Vec<f64> = outcomes.iter().map(|o| o.thickness).collect();
@@ -87,10 +90,21 @@ pub fn summarise(outcomes: &[Outcome]) -> Vec<Summary> {
                 .iter()
                 .filter_map(|o| o.failure.map(|f| (o.dp, f)))
                 .collect();
+            // A line through two points (or a power law through two failures) fits exactly
+            // and says nothing: fits, and their R², need three points at least.
+            let unfitted = (f64::NAN, f64::NAN, f64::NAN);
             Summary {
                 thickness: t,
-                linear: fit::linear(&intact),
-                power: fit::power(&ruptured),
+                linear: if intact.len() >= MIN_FIT_POINTS {
+                    fit::linear(&intact)
+                } else {
+                    unfitted
+                },
+                power: if ruptured.len() >= MIN_FIT_POINTS {
+                    fit::power(&ruptured)
+                } else {
+                    unfitted
+                },
                 min_rupture_dp: ruptured.iter().map(|p| p.0).reduce(f64::min),
                 max_intact_dp: intact.iter().map(|p| p.0).reduce(f64::max),
                 critical_time: ruptured.iter().map(|p| p.1).reduce(f64::max),
@@ -318,5 +332,23 @@ mod tests {
         assert_eq!(s[1].min_rupture_dp, None);
         assert_eq!(s[1].critical_time, None);
         assert!((s[0].critical_time.unwrap() - 2e3 * 4e8f64.powf(-0.5)).abs() < 1e-15);
+        // Thickness 2 mm ruptured nowhere: no power law; 1 mm has 3 intact points.
+        assert!(s[1].power.1.is_nan() && s[0].linear.0.is_finite());
+    }
+
+    /// Two intact points give no line (an exact fit with R² = 1 means nothing).
+    #[test]
+    fn two_points_are_not_fitted() {
+        let o: Vec<Outcome> = [1e8, 2e8]
+            .iter()
+            .map(|&dp| Outcome {
+                dp,
+                thickness: 1e-3,
+                peak: 1e-11 * dp,
+                failure: None,
+            })
+            .collect();
+        let s = summarise(&o);
+        assert!(s[0].linear.0.is_nan() && s[0].linear.2.is_nan());
     }
 }

@@ -48,3 +48,21 @@ pub fn probe(probe: &Probe, column: &str, dimension: usize) -> (&'static str, bo
         },
     }
 }
+
+/// The unit of a probe column known by its last name part alone (`z` of a displacement is
+/// not: it could be a velocity), for labels of reduced results; `time_of_max` is in seconds.
+pub fn unit_of_suffix(suffix: &str, reduce: &str) -> Option<&'static str> {
+    if reduce == "time_of_max" {
+        return Some("s");
+    }
+    match suffix {
+        "kinetic" | "internal" | "hourglass" | "external_work" | "damping" | "plastic" => Some("J"),
+        "first_failure_time" => Some("s"),
+        "eroded_area" | "failed_area" | "failure_origin" | "max_damage" | "broken_bonds" => {
+            Some("1")
+        }
+        "max_pressure" => Some("Pa"),
+        "max_speed" => Some("m/s"),
+        _ => None,
+    }
+}
