@@ -33,6 +33,14 @@ pub fn probe(probe: &Probe, column: &str, dimension: usize) -> (&'static str, bo
             Quantity::Density => ("kg/m³", false),
             Quantity::Velocity => ("m/s", false),
         },
+        Probe::Channel(_) => match suffix {
+            "bulk_velocity" => ("m/s", false),
+            "tau_lower" | "tau_upper" | "kinetic" => ("m²/s²", false),
+            "re_tau" | "cf" => ("1", false),
+            "max_divergence" => ("1/s", false),
+            "dpdx" => ("m/s²", false),
+            _ => ("", false),
+        },
         Probe::Front(_) | Probe::NodeDisplacement(_) => ("m", false),
         Probe::WallForce(_) => (if dimension == 2 { "N/m" } else { "N" }, false),
         Probe::ShellEnergy(_) | Probe::Rupture(_) => match suffix {
