@@ -430,3 +430,191 @@ pub fn coupled_channel(particles: usize, steps: usize) -> Result<CoupledReport> 
         phases: phases(&sim),
     })
 }
+
+/// A periodic D2Q9 lattice of nx × ny nodes with a small shear wave (TRT or BGK at τ = 0.8),
+/// the load of `rupture bench --lbm`.
+pub fn lbm_periodic(nx: usize, ny: usize, bgk: bool) -> crate::lbm::Lattice {
+    use crate::lbm::{Bgk, CollisionModel, Faces, Lattice};
+    let collision = if bgk {
+        CollisionModel::Bgk(Bgk::new(0.8))
+    } else {
+        CollisionModel::default_for(0.8)
+    };
+    let mut lat = Lattice::new(nx, ny, Faces::PERIODIC, collision).expect("periodic faces");
+    let k = 2.0 * std::f64::consts::PI / ny as f64;
+    lat.set_equilibrium(|_, y| (1.0, [1e-3 * (k * y as f64).sin(), 0.0]));
+    lat
+}
+
+/// Memory bandwidth the LBM figure is compared with: a STREAM triad on 2 threads of this
+/// machine class, bytes/s.
+pub const TRIAD_BANDWIDTH: f64 = 22e9;
+
+pub struct LbmReport {
+    pub nx: usize,
+    pub ny: usize,
+    pub collision: &'static str,
+    pub steps: usize,
+    pub seconds: f64,
+    pub threads: usize,
+    /// 1-, 5- and 15-minute load averages when the timing ended.
+    pub load: Option<String>,
+}
+
+impl LbmReport {
+    pub fn mlups(&self) -> f64 {
+        (self.nx * self.ny * self.steps) as f64 / self.seconds / 1e6
+    }
+}
+
+impl fmt::Display for LbmReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let b = crate::lbm::Lattice::BYTES_PER_UPDATE as f64;
+        let mlups = self.mlups();
+        writeln!(
+            f,
+            "LBM step, D2Q9 {} f64, periodic {} × {}, two-lattice pull, {} thread(s)",
+            self.collision, self.nx, self.ny, self.threads
+        )?;
+        writeln!(f, "  timed steps          {:>12}", self.steps)?;
+        writeln!(f, "  wall time            {:>12.3} s", self.seconds)?;
+        writeln!(f, "  MLUPS                {:>12.2}", mlups)?;
+        writeln!(
+            f,
+            "  bytes/update         {:>12.0} B (+{:.0} B write-allocate)",
+            b,
+            b / 2.0
+        )?;
+        let bw = mlups * 1e6 * b;
+        writeln!(
+            f,
+            "  bandwidth            {:>12.2} GB/s = {:.0} % of the {:.0} GB/s triad ({:.0} % with write-allocate)",
+            bw / 1e9,
+            100.0 * bw / TRIAD_BANDWIDTH,
+            TRIAD_BANDWIDTH / 1e9,
+            150.0 * bw / TRIAD_BANDWIDTH
+        )?;
+        if let Some(l) = &self.load {
+            writeln!(f, "  load average         {:>12}", l)?;
+        }
+        Ok(())
+    }
+}
+
+fn load_average() -> Option<String> {
+    let s = std::fs::read_to_string("/proc/loadavg").ok()?;
+    Some(s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+}
+
+/// Times `steps` LBM steps after two warm-up steps.
+pub fn lbm_step(nx: usize, ny: usize, steps: usize, bgk: bool) -> LbmReport {
+    let mut lat = lbm_periodic(nx, ny, bgk);
+    lat.step();
+    lat.step();
+    let start = Instant::now();
+    for _ in 0..steps {
+        lat.step();
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    LbmReport {
+        nx,
+        ny,
+        collision: if bgk { "BGK" } else { "TRT" },
+        steps,
+        seconds,
+        threads: rayon::current_num_threads(),
+        load: load_average(),
+    }
+}
+
+/// The turbulent-channel fluid of the grid pathway: Re_b = 5600 on the full height 2h,
+/// domain 4πh × 2πh × 2h with wall-clustered cells, the flow rate held, started from the
+/// tripped laminar profile.
+pub fn grid_channel(cells: [usize; 3]) -> crate::grid::Fluid {
+    use crate::grid::{Boundaries, Config, Fluid, Forcing, Wall, YBoundary};
+    let pi = std::f64::consts::PI;
+    let mut f = Fluid::new(Config {
+        cells,
+        length: [4.0 * pi, 2.0 * pi, 2.0],
+        stretching: 1.5,
+        nu: 2.0 / 5600.0,
+        boundaries: Boundaries {
+            y: YBoundary::Periodic,
+            z: [Wall::NoSlip([0.0, 0.0]); 2],
+        },
+        forcing: Forcing::FlowRate(1.0),
+        cfl: 0.95,
+    });
+    f.set_velocity(|[x, y, z]| {
+        let e = z * (2.0 - z);
+        [
+            1.5 * e + 0.3 * e * (2.0 * y).sin() * (0.5 * x).cos(),
+            0.3 * e * (0.5 * x).sin() * (pi * z).sin(),
+            0.3 * e * (2.0 * y).cos() * (0.5 * x).sin(),
+        ]
+    });
+    f
+}
+
+/// What `rupture bench --grid` measures.
+pub struct GridReport {
+    pub cells: [usize; 3],
+    pub steps: usize,
+    pub threads: usize,
+    pub seconds_per_step: f64,
+    pub bytes_per_cell: f64,
+    pub tendency: f64,
+    pub poisson: f64,
+    pub correction: f64,
+}
+
+impl fmt::Display for GridReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let [nx, ny, nz] = self.cells;
+        let n = (nx * ny * nz) as f64;
+        let per = |s: f64| s / self.steps as f64;
+        writeln!(
+            f,
+            "grid fluid {nx}×{ny}×{nz} = {:.3e} cells, {} RK3 steps on {} threads",
+            n, self.steps, self.threads
+        )?;
+        writeln!(f, "  time per RK3 step:  {:.4} s", self.seconds_per_step)?;
+        writeln!(
+            f,
+            "  cell-updates/s:     {:.3e} (cells × RK3 steps / s)",
+            n / self.seconds_per_step
+        )?;
+        writeln!(f, "  memory:             {:.1} B/cell", self.bytes_per_cell)?;
+        writeln!(
+            f,
+            "  per step: advection + diffusion {:.4} s, Poisson {:.4} s, correction {:.4} s",
+            per(self.tendency),
+            per(self.poisson),
+            per(self.correction)
+        )
+    }
+}
+
+/// Times `steps` RK3 steps (after one warm-up step) of [`grid_channel`].
+pub fn grid_step(cells: [usize; 3], steps: usize) -> GridReport {
+    let mut f = grid_channel(cells);
+    let dt = f.stable_dt();
+    f.step(dt);
+    f.times = Default::default();
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        f.step(dt);
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let n = (cells[0] * cells[1] * cells[2]) as f64;
+    GridReport {
+        cells,
+        steps,
+        threads: rayon::current_num_threads(),
+        seconds_per_step: wall / steps.max(1) as f64,
+        bytes_per_cell: f.memory_bytes() as f64 / n,
+        tendency: f.times.tendency.as_secs_f64(),
+        poisson: f.times.poisson.as_secs_f64(),
+        correction: f.times.correction.as_secs_f64(),
+    }
+}

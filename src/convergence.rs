@@ -94,9 +94,25 @@ pub fn study(
             _ => None,
         })
         .collect();
-    if sph_spacing.is_none() && shells.is_empty() {
+    // A grid fluid is refined along every axis with more than one cell.
+    let grids: Vec<(usize, Vec<usize>, f64)> = base
+        .parts
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| match p {
+            scene::schema::Part::GridFluid(g) => {
+                let longest = (0..3)
+                    .filter(|&k| g.cells[k] > 1)
+                    .map(|k| g.size[k] / g.cells[k] as f64)
+                    .fold(0.0, f64::max);
+                Some((i, g.cells.clone(), longest))
+            }
+            _ => None,
+        })
+        .collect();
+    if sph_spacing.is_none() && shells.is_empty() && grids.is_empty() {
         bail!(
-            "{}: the scene has neither [sph] nor a shell mesh to refine",
+            "{}: the scene has neither [sph] nor a shell mesh nor a grid fluid to refine",
             path.display()
         );
     }
@@ -117,15 +133,29 @@ pub fn study(
             let c = cells.map(|n| ((n as f64 / coarsen).round() as usize).max(1));
             set.push(format!("part[{i}].mesh.{kind}.cells=[{}, {}]", c[0], c[1]));
         }
+        for (i, cells, _) in &grids {
+            let c: Vec<usize> = cells
+                .iter()
+                .map(|&n| {
+                    if n > 1 {
+                        ((n as f64 / coarsen).round() as usize).max(2)
+                    } else {
+                        1
+                    }
+                })
+                .collect();
+            set.push(format!("part[{i}].cells=[{}, {}, {}]", c[0], c[1], c[2]));
+        }
         set.push("output.vtk=false".into());
-        // The level's size: the particle spacing, else the element size of the first shell.
-        let spacing = sph_spacing.map_or_else(
-            || {
-                let (_, _, cells, h) = shells[0];
-                h * cells[0] as f64 / ((cells[0] as f64 / coarsen).round().max(1.0))
-            },
-            |dx| dx * coarsen,
-        );
+        // The level's size: the particle spacing, else the element size of the first shell,
+        // else the largest cell of the first grid.
+        let spacing = if let Some(dx) = sph_spacing {
+            dx * coarsen
+        } else if let Some((_, _, cells, h)) = shells.first() {
+            h * cells[0] as f64 / ((cells[0] as f64 / coarsen).round().max(1.0))
+        } else {
+            grids[0].2 * coarsen
+        };
         let scene = scene::load(path, &set)?;
         let dir = out.join(format!("dx_{spacing:.4e}"));
         let mut sim = scene::build(&scene, dir);
@@ -159,7 +189,13 @@ pub fn study(
             steps: summary.steps,
         });
     }
-    let mut csv = CsvSeries::new(["spacing", "particles", "error", "wall_seconds", "steps"]);
+    let mut csv = CsvSeries::with_units([
+        ("spacing", "m", false),
+        ("particles", "", true),
+        ("error", "1", false),
+        ("wall_seconds", "s", false),
+        ("steps", "", true),
+    ]);
     for l in &table {
         csv.push(vec![
             l.spacing,
@@ -182,7 +218,7 @@ pub fn study(
         &PlotSpec {
             title: title.clone(),
             x_label: "particle spacing dx [m]".into(),
-            y_label: "mean relative error".into(),
+            y_label: "mean relative error [1]".into(),
             log_x: true,
             log_y: true,
             series: vec![Series {
@@ -199,7 +235,7 @@ pub fn study(
         &PlotSpec {
             title: format!("{title}: cost"),
             x_label: "wall time [s]".into(),
-            y_label: "mean relative error".into(),
+            y_label: "mean relative error [1]".into(),
             log_x: true,
             log_y: true,
             series: vec![Series {
@@ -234,6 +270,11 @@ pub fn format_table(table: &[Level]) -> String {
             "{:>12.4e} {:>10} {:>12.4e} {:>8} {:>10.2} {:>8}\n",
             l.spacing, l.particles, l.error, order, l.wall_seconds, l.steps
         );
+    }
+    if table.len() > 1 {
+        s += "order: log(error ratio) / log(dx ratio) against the scene's [[reference]] data; \
+              against an experiment (not a converged solution) the error does not vanish as dx \
+              falls, so this measures the approach to the data, not the scheme's order\n";
     }
     s
 }
@@ -275,7 +316,13 @@ pub fn hencky_study(
         }
         rows.extend(crate::peri::hencky_convergence(&[spec]));
     }
-    let mut csv = CsvSeries::new(["spacing", "horizon", "particles", "error", "wall_seconds"]);
+    let mut csv = CsvSeries::with_units([
+        ("spacing", "m", false),
+        ("horizon", "m", false),
+        ("particles", "", true),
+        ("error", "1", false),
+        ("wall_seconds", "s", false),
+    ]);
     for r in &rows {
         csv.push(vec![
             r.spacing,
@@ -313,7 +360,7 @@ pub fn hencky_study(
             &PlotSpec {
                 title,
                 x_label: x_label.into(),
-                y_label: "|w0 / w0_Hencky − 1|".into(),
+                y_label: "|w0 / w0_Hencky − 1| [1]".into(),
                 log_x: true,
                 log_y: true,
                 series: vec![Series {
@@ -401,6 +448,7 @@ pub fn grid_study(
             )
         })?;
     let mut table = Vec::new();
+    let mut unit = String::new();
     for e in (0..levels).rev() {
         let c = cells.map(|n| ((n as f64 / ratio.powi(e as i32)).round() as usize).max(1));
         let element = size / c[0] as f64;
@@ -427,11 +475,13 @@ pub fn grid_study(
                 .run()
                 .with_context(|| format!("run at dx = {spacing:e}, element {element:e}"))?;
             let wall_seconds = started.elapsed().as_secs_f64();
-            let column = sim
-                .probe_series
-                .as_ref()
+            let series = sim.probe_series.as_ref();
+            let column = series
                 .and_then(|p| p.column(quantity))
                 .with_context(|| format!("no probe column `{quantity}` in the scene"))?;
+            if let Some(i) = series.and_then(|p| p.header().iter().position(|h| h == quantity)) {
+                unit = series.map_or(String::new(), |p| p.units()[i].clone());
+            }
             let value = column
                 .iter()
                 .copied()
@@ -446,7 +496,14 @@ pub fn grid_study(
             });
         }
     }
-    let mut csv = CsvSeries::new(["spacing", "element", "value", "wall_seconds", "steps"]);
+    // `value` has the unit of the probe column studied.
+    let mut csv = CsvSeries::with_units([
+        ("spacing", "m", false),
+        ("element", "m", false),
+        ("value", unit.as_str(), false),
+        ("wall_seconds", "s", false),
+        ("steps", "", true),
+    ]);
     for c in &table {
         csv.push(vec![
             c.spacing,
@@ -466,7 +523,11 @@ pub fn grid_study(
         &PlotSpec {
             title: format!("peak {quantity} by particle spacing and element size"),
             x_label: "particle spacing dx [m]".into(),
-            y_label: format!("peak {quantity}"),
+            y_label: if unit.is_empty() {
+                format!("peak {quantity}")
+            } else {
+                format!("peak {quantity} [{unit}]")
+            },
             log_x: true,
             log_y: false,
             series: elements

@@ -10,7 +10,10 @@
 pub mod bench;
 pub mod contact;
 pub mod convergence;
+pub mod dem;
 pub mod geom;
+pub mod grid;
+pub mod lbm;
 pub mod material;
 pub mod output;
 pub mod peri;

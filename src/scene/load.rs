@@ -29,7 +29,12 @@ pub struct SceneError {
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}: ", self.file, self.line, self.col)?;
+        // Line 0: about the file as a whole (not found) or a command-line override.
+        if self.line == 0 {
+            write!(f, "{}: ", self.file)?;
+        } else {
+            write!(f, "{}:{}:{}: ", self.file, self.line, self.col)?;
+        }
         if let Some(p) = &self.path
             && !p.0.is_empty()
         {
@@ -104,7 +109,11 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
         line: 0,
         col: 0,
         path: None,
-        message: format!("cannot read the scene: {e}"),
+        message: if e.kind() == std::io::ErrorKind::NotFound {
+            "cannot read the scene: file not found".to_string()
+        } else {
+            format!("cannot read the scene: {e}")
+        },
         fix: "give the path of an existing scene file, e.g. inputs/dam_break_2d.toml".into(),
         from_override: None,
     })?;
@@ -126,13 +135,10 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
     parse(&file, &text, overrides)
 }
 
-/// Parses and validates scene text; `file` names it in messages.
-pub fn parse(file: &str, text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
-    let mut src = Source {
-        file,
-        text,
-        overrides: Vec::new(),
-    };
+/// The scene file's table with the `--set` overrides applied, each recorded in `src` so that
+/// later errors can name the override a value came from.
+fn with_overrides(src: &mut Source, overrides: &[String]) -> Result<toml::Table, SceneError> {
+    let (file, text) = (src.file, src.text);
     let mut root: toml::Table = toml::from_str(text).map_err(|e| {
         let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         SceneError {
@@ -163,6 +169,37 @@ pub fn parse(file: &str, text: &str, overrides: &[String]) -> Result<Scene, Scen
         overrides::apply(&mut root, &path, value).map_err(bad)?;
         src.overrides.push((path, spec.clone()));
     }
+    Ok(root)
+}
+
+/// The scene as it runs: the file's keys with the overrides applied, as TOML text (comments
+/// and layout of the file are not kept). Fails as [`parse`] does on bad syntax or overrides.
+pub fn resolved_toml(file: &str, text: &str, overrides: &[String]) -> Result<String, SceneError> {
+    let mut src = Source {
+        file,
+        text,
+        overrides: Vec::new(),
+    };
+    let root = with_overrides(&mut src, overrides)?;
+    toml::to_string(&root).map_err(|e| SceneError {
+        file: file.to_string(),
+        line: 0,
+        col: 0,
+        path: None,
+        message: format!("cannot write the scene back as TOML: {e}"),
+        fix: "report this scene: every scene that loads should write back".into(),
+        from_override: None,
+    })
+}
+
+/// Parses and validates scene text; `file` names it in messages.
+pub fn parse(file: &str, text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+    let mut src = Source {
+        file,
+        text,
+        overrides: Vec::new(),
+    };
+    let root = with_overrides(&mut src, overrides)?;
     finite_numbers(&src, &KeyPath::default(), &root)?;
     let physics = physics_keys(&root);
     let mut scene = from_table(&src, root)?;
@@ -309,12 +346,13 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "part",
-        &["sph", "walls", "shell", "peri"],
+        &["sph", "walls", "shell", "peri", "grid_fluid"],
         |src, path, kind, v| {
             Ok(match kind {
                 "sph" => Part::Sph(typed(src, path, v)?),
                 "shell" => Part::Shell(typed(src, path, v)?),
                 "peri" => Part::Peri(typed(src, path, v)?),
+                "grid_fluid" => Part::GridFluid(typed(src, path, v)?),
                 _ => Part::Walls(typed(src, path, v)?),
             })
         },
@@ -342,6 +380,7 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
             "node_displacement",
             "shell_energy",
             "rupture",
+            "channel",
         ],
         |src, path, kind, v| {
             Ok(match kind {
@@ -349,6 +388,7 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
                 "node_displacement" => Probe::NodeDisplacement(typed(src, path, v)?),
                 "shell_energy" => Probe::ShellEnergy(typed(src, path, v)?),
                 "rupture" => Probe::Rupture(typed(src, path, v)?),
+                "channel" => Probe::Channel(typed(src, path, v)?),
                 "front" => Probe::Front(typed(src, path, v)?),
                 _ => Probe::WallForce(typed(src, path, v)?),
             })

@@ -2,9 +2,11 @@
 
 pub mod budget;
 pub mod keypath;
+pub mod keys;
 pub mod load;
 pub mod overrides;
 pub mod schema;
+pub mod templates;
 pub mod validate;
 
 pub use load::{SceneError, load, parse};
@@ -22,6 +24,7 @@ pub fn build(scene: &Scene, out_dir: PathBuf) -> Simulation {
     }
     parts.extend(crate::shell::build(scene));
     parts.extend(crate::peri::part::build(scene));
+    parts.extend(crate::grid::part::build(scene));
     let mut sim = Simulation::new(scene, parts, out_dir);
     for it in &scene.interactions {
         if let schema::Interaction::Contact(c) = it {

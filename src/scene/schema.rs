@@ -462,20 +462,10 @@ impl PressureLoad {
                 Some(r) if r > 0.0 => self.value * (t / r).min(1.0),
                 _ => self.value,
             },
-            PressureHistory::Table => {
-                let pts = self.table.as_deref().unwrap_or(&[]);
-                let k = pts.partition_point(|p| p[0] <= t);
-                let f = match (k, pts.len()) {
-                    (_, 0) => 1.0,
-                    (0, _) => pts[0][1],
-                    (k, n) if k == n => pts[n - 1][1],
-                    (k, _) => {
-                        let (a, b) = (pts[k - 1], pts[k]);
-                        a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
-                    }
-                };
-                self.value * f
-            }
+            PressureHistory::Table => match self.table.as_deref() {
+                None | Some([]) => self.value,
+                Some(pts) => self.value * piecewise_linear(pts, t),
+            },
         }
     }
 }
@@ -500,6 +490,13 @@ pub struct ShellPart {
     /// Nodal forces and moments on node sets.
     #[serde(default)]
     pub load: Vec<ShellNodalLoad>,
+    /// Distributed loads on element sets, lumped to nodes consistently.
+    #[serde(default)]
+    pub surface_load: Vec<ShellSurfaceLoad>,
+    /// Initial velocities, applied in order (a later table overrides an earlier one on the
+    /// nodes both select).
+    #[serde(default)]
+    pub initial: Vec<ShellInitial>,
     #[serde(default)]
     pub pressure: Option<PressureLoad>,
     /// Mass-proportional damping coefficient [1/s] (a = F/m − c v); 0 if absent.
@@ -533,8 +530,9 @@ pub enum ShellElement {
     Quad4,
 }
 
-/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true }`: exactly one selector.
-#[derive(Debug, Clone, Deserialize)]
+/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }`:
+/// exactly one selector.
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeSelector {
     /// Nodes inside the box (initial positions, faces included).
@@ -547,6 +545,23 @@ pub struct NodeSelector {
     /// Every boundary node (edges of one quad).
     #[serde(default)]
     pub boundary: Option<bool>,
+    /// Nodes within a distance of a plane (initial positions).
+    #[serde(default)]
+    pub plane: Option<PlaneSpec>,
+}
+
+/// `plane = { point = [..], normal = [..], distance = d }`: the nodes x with
+/// |(x − point)·n̂| ≤ d, n̂ the unit normal.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    /// [m]
+    pub point: Vec<f64>,
+    /// Any length but zero.
+    pub normal: Vec<f64>,
+    /// [m]; 0 if absent (the nodes on the plane, to 1e-9 of the mesh size).
+    #[serde(default)]
+    pub distance: f64,
 }
 
 /// What a support does to its nodes.
@@ -559,8 +574,150 @@ pub enum SupportFix {
     /// Mirror plane normal to axis k (0 = x): the normal translation and the two rotations
     /// about the in-plane axes fixed.
     Symmetry(usize),
+    /// `fix = ["ux", "uz", "ry"]`: the named degrees of freedom (global axes) fixed, in the
+    /// order of [`DOF_NAMES`].
+    Dofs([bool; 6]),
     /// Translation velocities prescribed [m/s] (rotations free).
     Velocity(Vec<f64>),
+    /// `fix = { velocity = { uz = ... }, displacement = { ux = ... } }`: histories of single
+    /// components (global axes); the components not named stay free.
+    Prescribed {
+        velocity: Vec<(String, History)>,
+        displacement: Vec<(String, History)>,
+    },
+}
+
+/// Degrees of freedom of a shell node, in the order of its (u, θ) arrays.
+pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
+
+/// Index of a degree of freedom named in [`DOF_NAMES`].
+pub fn dof_index(name: &str) -> Option<usize> {
+    DOF_NAMES.iter().position(|&n| n == name)
+}
+
+/// A prescribed value in time: a constant, or `[[t, value], ...]` piecewise linear with
+/// increasing t, held constant outside.
+#[derive(Debug, Clone, PartialEq)]
+pub enum History {
+    Constant(f64),
+    Table(Vec<[f64; 2]>),
+}
+
+impl History {
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            History::Constant(c) => *c,
+            History::Table(pts) => piecewise_linear(pts, t),
+        }
+    }
+}
+
+/// f(t) through the points (t, f) of increasing t, constant outside; 0 without points.
+pub fn piecewise_linear(pts: &[[f64; 2]], t: f64) -> f64 {
+    let k = pts.partition_point(|p| p[0] <= t);
+    match (k, pts.len()) {
+        (_, 0) => 0.0,
+        (0, _) => pts[0][1],
+        (k, n) if k == n => pts[n - 1][1],
+        (k, _) => {
+            let (a, b) = (pts[k - 1], pts[k]);
+            a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for History {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = History;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a table [[t, value], ...]")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<History, E> {
+                Ok(History::Constant(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<History, E> {
+                Ok(History::Constant(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<History, E> {
+                Ok(History::Constant(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<History, A::Error> {
+                let mut pts = Vec::new();
+                while let Some(p) = seq.next_element::<[f64; 2]>()? {
+                    pts.push(p);
+                }
+                Ok(History::Table(pts))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `velocity = [vx, vy, vz]` or `velocity = { uz = ..., rx = ... }` in a support's `fix`.
+enum VelocityValue {
+    List(Vec<f64>),
+    Components(Vec<(String, History)>),
+}
+
+/// `{ name = history, ... }`: the names are checked by the validator (with their key).
+struct Components(Vec<(String, History)>);
+
+impl<'de> Deserialize<'de> for Components {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Components;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a table of components, e.g. { uz = [[0.0, 0.0], [1.0, 1.0e-3]] }")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<Components, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, h)) = map.next_entry::<String, History>()? {
+                    out.push((k, h));
+                }
+                Ok(Components(out))
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
+impl<'de> Deserialize<'de> for VelocityValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = VelocityValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("[vx, vy, vz] or a table of components, e.g. { uz = 0.1 }")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<VelocityValue, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(VelocityValue::List(v))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<VelocityValue, A::Error> {
+                let c = Components::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(VelocityValue::Components(c.0))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 impl<'de> Deserialize<'de> for SupportFix {
@@ -577,8 +734,9 @@ impl<'de> Deserialize<'de> for SupportFix {
             type Value = SupportFix;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                 f.write_str(
-                    "\"clamped\", \"simply_supported\", \"symmetry_x\" (_y, _z) or \
-                     { velocity = [vx, vy, vz] }",
+                    "\"clamped\", \"simply_supported\", \"symmetry_x\" (_y, _z), a list of \
+                     degrees of freedom [\"ux\", \"uz\", \"ry\"], { velocity = [vx, vy, vz] } \
+                     or { velocity = { .. }, displacement = { .. } }",
                 )
             }
             fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<SupportFix, E> {
@@ -591,21 +749,53 @@ impl<'de> Deserialize<'de> for SupportFix {
                     _ => Err(E::unknown_variant(v, NAMES)),
                 }
             }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<SupportFix, A::Error> {
+                use serde::de::Error;
+                let mut dofs = [false; 6];
+                while let Some(name) = seq.next_element::<String>()? {
+                    match dof_index(&name) {
+                        Some(k) => dofs[k] = true,
+                        None => return Err(A::Error::unknown_variant(&name, &DOF_NAMES)),
+                    }
+                }
+                Ok(SupportFix::Dofs(dofs))
+            }
             fn visit_map<A: serde::de::MapAccess<'de>>(
                 self,
                 mut map: A,
             ) -> Result<SupportFix, A::Error> {
                 use serde::de::Error;
-                match map.next_key::<String>()?.as_deref() {
-                    Some("velocity") => {
-                        let v: Vec<f64> = map.next_value()?;
-                        if let Some(k) = map.next_key::<String>()? {
-                            return Err(A::Error::unknown_field(&k, &["velocity"]));
+                const KEYS: &[&str] = &["velocity", "displacement"];
+                let (mut velocity, mut displacement) = (None, None);
+                while let Some(k) = map.next_key::<String>()? {
+                    match k.as_str() {
+                        "velocity" if velocity.is_none() => velocity = Some(map.next_value()?),
+                        "displacement" if displacement.is_none() => {
+                            displacement = Some(map.next_value::<Components>()?.0)
                         }
-                        Ok(SupportFix::Velocity(v))
+                        "velocity" | "displacement" => {
+                            return Err(A::Error::custom(format!("`{k}` given twice")));
+                        }
+                        _ => return Err(A::Error::unknown_field(&k, KEYS)),
                     }
-                    Some(k) => Err(A::Error::unknown_field(k, &["velocity"])),
-                    None => Err(A::Error::custom("an empty fix table")),
+                }
+                match (velocity, displacement) {
+                    (None, None) => Err(A::Error::custom("an empty fix table")),
+                    (Some(VelocityValue::List(v)), None) => Ok(SupportFix::Velocity(v)),
+                    (Some(VelocityValue::List(_)), Some(_)) => Err(A::Error::custom(
+                        "velocity = [vx, vy, vz] prescribes every translation: with \
+                         displacement, give velocity = { ux = .. } by component",
+                    )),
+                    (v, displacement) => Ok(SupportFix::Prescribed {
+                        velocity: match v {
+                            Some(VelocityValue::Components(c)) => c,
+                            _ => Vec::new(),
+                        },
+                        displacement: displacement.unwrap_or_default(),
+                    }),
                 }
             }
         }
@@ -619,6 +809,36 @@ impl<'de> Deserialize<'de> for SupportFix {
 pub struct ShellSupport {
     pub nodes: NodeSelector,
     pub fix: SupportFix,
+}
+
+/// `[[part.surface_load]]`: a distributed load on the elements whose four corners are all in
+/// `nodes` (every element if absent): exactly one of `traction` and `pressure`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellSurfaceLoad {
+    #[serde(default)]
+    pub nodes: Option<NodeSelector>,
+    /// [Pa] force per unit initial area of fixed global direction, from t = 0.
+    #[serde(default)]
+    pub traction: Option<Vec<f64>>,
+    /// Follower pressure along the current normal.
+    #[serde(default)]
+    pub pressure: Option<PressureLoad>,
+}
+
+/// `[[part.initial]]`: the velocity of a node set at t = 0 (every node if `nodes` is absent);
+/// degrees of freedom that a support fixes stay at rest.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellInitial {
+    #[serde(default)]
+    pub nodes: Option<NodeSelector>,
+    /// [m/s], global axes.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// [rad/s], global axes.
+    #[serde(default)]
+    pub angular_velocity: Option<Vec<f64>>,
 }
 
 /// `[[part.load]]`: a force and a moment of fixed global direction, totals shared equally by
@@ -839,12 +1059,139 @@ fn default_peri_horizon() -> f64 {
     3.0
 }
 
+/// `[[part]]` with `kind = "grid_fluid"`: incompressible Navier–Stokes on a staggered grid,
+/// periodic along x, periodic or walled along y, walled along z (see README, "Grid fluid").
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridFluidPart {
+    pub name: String,
+    /// Cells along x, y, z.
+    pub cells: Vec<usize>,
+    /// Domain size along x, y, z [m]; the domain starts at the origin.
+    pub size: Vec<f64>,
+    /// tanh clustering of the z faces at both walls; 0 for uniform cells.
+    #[serde(default)]
+    pub stretching: f64,
+    /// Kinematic viscosity [m²/s] (or `reynolds`).
+    #[serde(default)]
+    pub viscosity: Option<f64>,
+    /// ν = velocity · length / value.
+    #[serde(default)]
+    pub reynolds: Option<ReynoldsSpec>,
+    /// Courant number of the CaNS step rule.
+    #[serde(default = "default_grid_cfl")]
+    pub cfl: f64,
+    /// Walls at y = 0 and y = size[1]; y is periodic if absent.
+    #[serde(default)]
+    pub y_walls: Option<Vec<GridWall>>,
+    /// Walls at z = 0 and z = size[2].
+    pub z_walls: Vec<GridWall>,
+    /// Bulk velocity held along x [m/s].
+    #[serde(default)]
+    pub flow_rate: Option<f64>,
+    /// Fixed kinematic mean pressure gradient −(1/ρ) dp/dx [m/s²].
+    #[serde(default)]
+    pub pressure_gradient: Option<f64>,
+    #[serde(default)]
+    pub initial: GridInitial,
+    /// Plane-averaged statistics over a time window; none if absent.
+    #[serde(default)]
+    pub statistics: Option<GridStatistics>,
+    /// Stop when max |∇·u| exceeds this multiple of U/Δ_min (U the largest velocity).
+    #[serde(default = "default_divergence_floor")]
+    pub max_divergence: f64,
+}
+
+fn default_grid_cfl() -> f64 {
+    0.95
+}
+
+fn default_divergence_floor() -> f64 {
+    1e-8
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReynoldsSpec {
+    pub value: f64,
+    /// [m/s]
+    pub velocity: f64,
+    /// [m]
+    pub length: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GridWallKind {
+    NoSlip,
+    FreeSlip,
+}
+
+/// One wall of a grid fluid.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridWall {
+    pub kind: GridWallKind,
+    /// Velocity of a no-slip wall [m/s], tangential (its normal component must be 0).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GridInitialKind {
+    #[default]
+    Rest,
+    Uniform,
+    Poiseuille,
+    TaylorGreen,
+    ChannelTrip,
+}
+
+/// The initial velocity (projected to be divergence-free).
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct GridInitial {
+    #[serde(default)]
+    pub kind: GridInitialKind,
+    /// `uniform`: the velocity [m/s].
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// `poiseuille`, `channel_trip`: the bulk velocity of the parabola [m/s]; default the
+    /// flow rate, else 1.
+    #[serde(default)]
+    pub bulk_velocity: Option<f64>,
+    /// `taylor_green`: peak velocity [m/s]; `channel_trip`: perturbation over the bulk
+    /// velocity.
+    #[serde(default)]
+    pub amplitude: Option<f64>,
+}
+
+/// Sampling of plane-averaged statistics.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridStatistics {
+    /// Start of the averaging window [s].
+    pub start: f64,
+    /// End of the window [s]; the end of the run if absent.
+    #[serde(default)]
+    pub end: Option<f64>,
+    /// Steps between samples.
+    #[serde(default = "default_stat_every")]
+    pub every: u64,
+}
+
+fn default_stat_every() -> u64 {
+    10
+}
+
 #[derive(Debug, Clone)]
 pub enum Part {
     Sph(SphPart),
     Walls(WallsPart),
     Shell(ShellPart),
     Peri(PeriPart),
+    GridFluid(GridFluidPart),
 }
 
 impl Part {
@@ -854,6 +1201,7 @@ impl Part {
             Part::Walls(p) => &p.name,
             Part::Shell(p) => &p.name,
             Part::Peri(p) => &p.name,
+            Part::GridFluid(p) => &p.name,
         }
     }
 }
@@ -978,8 +1326,20 @@ pub struct RuptureProbe {
     pub part: String,
 }
 
+/// `[[probe]]` with `kind = "channel"`: bulk quantities of a grid fluid. Columns
+/// name.bulk_velocity [m/s], name.tau_lower, name.tau_upper (wall shear over density, m²/s²),
+/// name.re_tau (u_τ h/ν, h half the height), name.cf (2τ_w/U_b²), name.kinetic (½⟨|u|²⟩,
+/// m²/s²), name.max_divergence [1/s], name.dpdx (the forcing's −(1/ρ)dp/dx, m/s²).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelProbe {
+    pub name: String,
+    pub part: String,
+}
+
 #[derive(Debug, Clone)]
 pub enum Probe {
+    Channel(ChannelProbe),
     Point(PointProbe),
     Front(FrontProbe),
     WallForce(WallForceProbe),
@@ -997,6 +1357,7 @@ impl Probe {
             Probe::NodeDisplacement(p) => &p.name,
             Probe::ShellEnergy(p) => &p.name,
             Probe::Rupture(p) => &p.name,
+            Probe::Channel(p) => &p.name,
         }
     }
 

@@ -6,6 +6,8 @@
 //! rectangular channels or Gmsh files ([`mesh`], [`gmsh`]). The one-point element carries a warping correction;
 //! [`quad4`] is the 2×2-point alternative with assumed transverse shear.
 
+pub mod curved;
+pub mod drill;
 pub mod element;
 pub mod gmsh;
 pub mod mesh;
@@ -14,7 +16,7 @@ pub mod part;
 pub mod point;
 pub mod quad4;
 
-pub use part::{Erosion, ShellModel, ShellPart, ShellSpec};
+pub use part::{Drive, Erosion, ShellModel, ShellPart, ShellSpec};
 
 use crate::material::hardening::{Hardening, Linear, Swift, Table};
 use crate::material::library::{self, Behaviour};
@@ -22,7 +24,7 @@ use crate::material::{Elastic, Lemaitre, VonMises};
 use crate::scene::keypath::KeyPath;
 use crate::scene::schema::{
     DamageLawName, ErosionSpec, HardeningSpec, Material, Part as ScenePart, Scene, ShellBoundary,
-    ShellElement, SupportFix, VonMisesSolid,
+    ShellElement, SupportFix, VonMisesSolid, dof_index,
 };
 use crate::sim::part::Part;
 
@@ -310,10 +312,25 @@ pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
         for sup in &s.support {
             for i in nodeset::select(&sets, &sup.nodes) {
                 part.fix(i, nodeset::fixed_dofs(&sup.fix));
-                if let SupportFix::Velocity(v) = &sup.fix {
-                    for (a, &va) in v.iter().enumerate() {
-                        part.prescribe(i, a, va);
+                match &sup.fix {
+                    SupportFix::Velocity(v) => {
+                        for (a, &va) in v.iter().enumerate() {
+                            part.prescribe(i, a, va);
+                        }
                     }
+                    SupportFix::Prescribed {
+                        velocity,
+                        displacement,
+                    } => {
+                        let dof = |n: &str| dof_index(n).expect("validated: a dof name");
+                        for (n, h) in velocity {
+                            part.drive(i, dof(n), Drive::Velocity(h.clone()));
+                        }
+                        for (n, h) in displacement {
+                            part.drive(i, dof(n), Drive::Displacement(h.clone()));
+                        }
+                    }
+                    _ => {}
                 }
             }
         }
@@ -331,6 +348,28 @@ pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
             });
             for i in nodes {
                 part.add_load(i, load);
+            }
+        }
+        for sl in &s.surface_load {
+            let elements = match &sl.nodes {
+                Some(sel) => nodeset::elements_within(&sets, &nodeset::select(&sets, sel)),
+                None => (0..sets.quads.len()).collect(),
+            };
+            if let Some(t) = &sl.traction {
+                part.add_traction(&elements, [t[0], t[1], t[2]]);
+            }
+            if let Some(p) = &sl.pressure {
+                part.add_set_pressure(elements, p.clone());
+            }
+        }
+        for init in &s.initial {
+            let nodes = match &init.nodes {
+                Some(sel) => nodeset::select(&sets, sel),
+                None => (0..sets.nodes.len()).collect(),
+            };
+            let v3 = |v: &Option<Vec<f64>>| v.as_ref().map(|v| [v[0], v[1], v[2]]);
+            for i in nodes {
+                part.set_velocity(i, v3(&init.velocity), v3(&init.angular_velocity));
             }
         }
         out.push(Box::new(part));

@@ -1,5 +1,6 @@
 //! The driver: one explicit clock for every part, the output schedule, probes, checkpoints.
 
+pub mod columns;
 pub mod part;
 pub mod progress;
 
@@ -24,7 +25,7 @@ pub enum RunError {
         message: String,
         files: Vec<String>,
     },
-    #[error("interrupted at t = {time:e} s (step {step}); checkpoint written to {}\n  continue with: rupture run SCENE --restart {}", checkpoint.display(), checkpoint.display())]
+    #[error("interrupted at t = {time:e} s (step {step}); checkpoint written to {}", checkpoint.display())]
     Interrupted {
         time: f64,
         step: u64,
@@ -174,12 +175,18 @@ pub struct Simulation {
     pub globals_series: CsvSeries,
     pvd: PvdCollection,
     pub timers: Timers,
+    /// Sub-stages per step when a part has its own Runge–Kutta scheme; 0 otherwise (set from
+    /// the parts given to [`Simulation::new`]).
+    stages: usize,
+    /// The scene's dimension, for the units of per-depth sums and 2-D forces.
+    dimension: usize,
 }
 
 impl Simulation {
     pub fn new(scene: &Scene, parts: Vec<Box<dyn Part>>, out_dir: PathBuf) -> Self {
         let run = &scene.run;
         let pvd = PvdCollection::new(out_dir.join("frames.pvd"));
+        let stages = parts.iter().map(|p| p.stages()).max().unwrap_or(0);
         Simulation {
             parts,
             interactions: Vec::new(),
@@ -208,18 +215,11 @@ impl Simulation {
             },
             initialised: false,
             probe_series: None,
-            globals_series: CsvSeries::new([
-                "time",
-                "step",
-                "dt",
-                "kinetic",
-                "potential",
-                "mass",
-                "max_pressure",
-                "max_speed",
-            ]),
+            globals_series: CsvSeries::with_units(columns::globals(run.dimension)),
+            dimension: run.dimension,
             pvd,
             timers: Timers::default(),
+            stages,
         }
     }
 
@@ -304,6 +304,9 @@ impl Simulation {
 
     /// One global step of size `dt`; returns the failure if a part cannot go on.
     pub fn step_once(&mut self, dt: f64) -> Result<(), RunError> {
+        if self.stages > 0 {
+            return self.step_stages(dt);
+        }
         let t0 = Instant::now();
         for p in &mut self.parts {
             p.kick(dt);
@@ -327,6 +330,32 @@ impl Simulation {
         for p in &mut self.parts {
             p.correct(dt);
         }
+        self.end_step(dt, t1)
+    }
+
+    /// One step of a staged scene: every sub-stage predicts, lets the interactions act, then
+    /// corrects, part by part.
+    fn step_stages(&mut self, dt: f64) -> Result<(), RunError> {
+        for s in 0..self.stages {
+            for i in 0..self.parts.len() {
+                if let Err(f) = self.parts[i].stage_predict(s, dt, &mut self.timers) {
+                    return Err(self.fail(i, f));
+                }
+            }
+            for c in &mut self.interactions {
+                c.stage(&mut self.parts, s, dt);
+            }
+            for i in 0..self.parts.len() {
+                if let Err(f) = self.parts[i].stage_correct(s, dt, &mut self.timers) {
+                    return Err(self.fail(i, f));
+                }
+            }
+        }
+        self.end_step(dt, Instant::now())
+    }
+
+    /// The clock, the parts' checks and the next step, shared by both kinds of step.
+    fn end_step(&mut self, dt: f64, t1: Instant) -> Result<(), RunError> {
         if self.clock.time + dt <= self.clock.time {
             let f = Failure {
                 kind: FailureKind::StepCollapse,
@@ -461,9 +490,10 @@ impl Simulation {
                 }
             }
         }
-        let series = self
-            .probe_series
-            .get_or_insert_with(|| CsvSeries::new(names));
+        let series = match &mut self.probe_series {
+            Some(s) => s,
+            None => self.probe_series.insert(self.probe_columns(names)),
+        };
         // Same probes every row: the lengths match by construction.
         let _ = series.push(row);
         let g = self
@@ -618,7 +648,7 @@ impl Simulation {
         self.clock = ck.clock;
         // Keep the probe set of this scene: the header is rebuilt by the next sample.
         if !ck.probe_rows.is_empty() {
-            let mut probe = CsvSeries::new(self.probe_header());
+            let mut probe = self.probe_columns(self.probe_header());
             for r in ck.probe_rows {
                 probe.push(r).map_err(|_| {
                     RunError::Restart("the scene's probes differ from the checkpoint's".into())
@@ -636,6 +666,27 @@ impl Simulation {
         }
         self.initialised = true;
         Ok(())
+    }
+
+    /// An empty `probes.csv` series of these columns (`time` first), with their units.
+    fn probe_columns(&self, names: Vec<String>) -> CsvSeries {
+        let unit = |name: &str| {
+            if name == "time" {
+                return ("s", false);
+            }
+            let exact = self.probes.iter().find(|p| name == p.name());
+            exact
+                .or_else(|| {
+                    self.probes
+                        .iter()
+                        .find(|p| name.starts_with(&format!("{}.", p.name())))
+                })
+                .map_or(("", false), |p| columns::probe(p, name, self.dimension))
+        };
+        CsvSeries::with_units(names.into_iter().map(|n| {
+            let (u, int) = unit(&n);
+            (n, u, int)
+        }))
     }
 
     fn probe_header(&self) -> Vec<String> {
