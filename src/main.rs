@@ -266,7 +266,7 @@ fn dispatch(cmd: Command) -> Result<()> {
             sim.write_files = false;
             let pool = pool(scene.run.threads)?;
             pool.install(|| -> Result<()> {
-                sim.initialise()?;
+                sim.initialise().map_err(|e| located(e, &path, &set))?;
                 print!("{}", plan_text(&scene, &estimate, &sim));
                 Ok(())
             })?;
@@ -632,6 +632,28 @@ fn write_scene_as_run(inv: &Invocation) -> Result<()> {
 
 const MIB: f64 = 1024.0 * 1024.0;
 
+/// A refusal of the built model that is about a scene key, as a located scene error.
+fn located(
+    e: rupture::sim::RunError,
+    scene_file: &std::path::Path,
+    set: &[String],
+) -> anyhow::Error {
+    match e {
+        rupture::sim::RunError::TooManySteps { .. } => scene::load::error_at(
+            scene_file,
+            set,
+            &scene::keypath::KeyPath::default()
+                .key("run")
+                .key("end_time"),
+            e.to_string(),
+            "shorten run.end_time (and restart to go on), or coarsen the resolution or the \
+             material that sets the step",
+        )
+        .into(),
+        e => e.into(),
+    }
+}
+
 /// `--restart FILE` and whether its physics may differ.
 struct Restart {
     from: Option<PathBuf>,
@@ -692,7 +714,8 @@ fn run(
             let _ = f.write_all(msg.as_bytes());
         }
     } else {
-        sim.initialise()?;
+        sim.initialise()
+            .map_err(|e| located(e, &inv.scene, &inv.set))?;
     }
     log.say(&plan_text(scene, estimate, &sim));
     log.say(&format!("output: {}\n", out_dir.display()));

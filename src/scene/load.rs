@@ -192,6 +192,32 @@ pub fn resolved_toml(file: &str, text: &str, overrides: &[String]) -> Result<Str
     })
 }
 
+/// An error found after validation (by the built model) about `key` of the scene file
+/// `path`, located like a validation error (and attributed to a `--set` of it).
+pub fn error_at(
+    path: &Path,
+    overrides: &[String],
+    key: &KeyPath,
+    message: impl Into<String>,
+    fix: impl Into<String>,
+) -> SceneError {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let file = path.display().to_string();
+    let src = Source {
+        file: &file,
+        text: &text,
+        overrides: overrides
+            .iter()
+            .filter_map(|s| {
+                overrides::parse_override(s)
+                    .ok()
+                    .map(|(p, _)| (p, s.clone()))
+            })
+            .collect(),
+    };
+    src.error(key, message, fix)
+}
+
 /// Parses and validates scene text; `file` names it in messages.
 pub fn parse(file: &str, text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
     let mut src = Source {

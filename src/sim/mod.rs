@@ -44,6 +44,11 @@ pub enum RunError {
     Io(std::io::Error),
     #[error("restart: {0}")]
     Restart(String),
+    /// Found before the first step: the front end places it at `run.end_time`.
+    #[error(
+        "run.end_time = {end_time} s takes about {steps:.3e} steps of {dt:.3e} s, more than {STEPS_MAX:e}"
+    )]
+    TooManySteps { end_time: f64, steps: f64, dt: f64 },
 }
 
 impl From<std::io::Error> for RunError {
@@ -284,16 +289,11 @@ impl Simulation {
         }
         let steps = self.end_time / dt;
         if steps > STEPS_MAX {
-            let f = Failure {
-                kind: FailureKind::StepCollapse,
-                message: format!(
-                    "run.end_time = {} s takes about {steps:.3e} steps of {dt:.3e} s, more than \
-                     {STEPS_MAX:e}; shorten run.end_time or coarsen the resolution",
-                    self.end_time
-                ),
-                items: Vec::new(),
-            };
-            return Err(self.fail(0, f));
+            return Err(RunError::TooManySteps {
+                end_time: self.end_time,
+                steps,
+                dt,
+            });
         }
         if !self.min_dt_given {
             self.clock.min_dt = 1e-6 * self.clock.dt;

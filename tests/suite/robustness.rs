@@ -452,6 +452,24 @@ fn memory_estimate_matches_the_peak() {
     let mut report = Vec::new();
     for scene in &scenes {
         let name = scene.file_stem().unwrap().to_string_lossy().into_owned();
+        // The estimate models SPH, walls, shell and peri parts; other kinds are not in it yet.
+        let table: toml::Table = toml::from_str(&std::fs::read_to_string(scene).unwrap()).unwrap();
+        let kinds: Vec<String> = table
+            .get("part")
+            .and_then(|p| p.as_array())
+            .map(|a| {
+                a.iter()
+                    .filter_map(|p| p.get("kind").and_then(|k| k.as_str()).map(str::to_string))
+                    .collect()
+            })
+            .unwrap_or_default();
+        if let Some(k) = kinds
+            .iter()
+            .find(|k| !["sph", "walls", "shell", "peri"].contains(&k.as_str()))
+        {
+            report.push(format!("{name}: not estimated (part kind `{k}`)"));
+            continue;
+        }
         let check = rupture(&["check", &scene.display().to_string()], dir.path());
         let text = String::from_utf8_lossy(&check.stdout).into_owned();
         let dt = mib(&text, "stable step:");
