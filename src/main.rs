@@ -370,14 +370,25 @@ fn print_plan(scene: &scene::Scene, sim: &Simulation) {
     }
     let dt = sim.dt();
     let steps = (scene.run.end_time / dt).ceil();
+    // A grid fluid's step follows its own rule and Courant number (the part's `cfl`).
+    let cfl = scene
+        .parts
+        .iter()
+        .find_map(|p| match p {
+            scene::schema::Part::GridFluid(g) => Some(g.cfl),
+            _ => None,
+        })
+        .unwrap_or(scene.run.cfl);
     println!(
-        "stable step: {dt:.4e} s (cfl {}); about {steps:.0} steps to t = {} s",
-        scene.run.cfl, scene.run.end_time
+        "stable step: {dt:.4e} s (cfl {cfl}); about {steps:.0} steps to t = {} s",
+        scene.run.end_time
     );
+    let grid = sim.parts.iter().any(|p| p.stages() > 0);
     println!(
-        "memory: about {:.1} MiB; work: about {:.3e} particle-steps",
+        "memory: about {:.1} MiB; work: about {:.3e} {}",
         sim.memory_bytes() as f64 / (1024.0 * 1024.0),
-        steps * sim.item_count() as f64
+        steps * sim.item_count() as f64,
+        if grid { "cell-steps" } else { "particle-steps" }
     );
     println!(
         "frames every {} s ({} frames); probes every {} s",
@@ -414,8 +425,13 @@ fn run(
     }
     match sim.run() {
         Ok(s) => {
+            let unit = if sim.parts.iter().any(|p| p.stages() > 0) {
+                "cell-updates/s"
+            } else {
+                "particle-steps/s"
+            };
             println!(
-                "done: t = {:.6e} s in {} steps, {:.2} s wall, {:.3e} particle-steps/s, {} frames",
+                "done: t = {:.6e} s in {} steps, {:.2} s wall, {:.3e} {unit}, {} frames",
                 s.time,
                 s.steps,
                 s.wall.as_secs_f64(),

@@ -22,6 +22,11 @@ use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers}
 pub const KAPPA: f64 = 0.41;
 pub const LOG_B: f64 = 5.2;
 
+/// Cell-updates per second (cells × RK3 steps / s) for the cost estimate of `rupture check`:
+/// `rupture bench --grid` on 288 × 144 × 108 cells, 2 threads, on the project's 2-core
+/// machine shared with other jobs (load average 13); an idle machine is faster.
+pub const GRID_RATE: f64 = 1.5e6;
+
 pub struct GridPart {
     name: String,
     pub fluid: Fluid,
@@ -228,10 +233,9 @@ impl GridPart {
         crate::output::write_atomic(&file, prof.csv(nu, lz).as_bytes())?;
         let pts = prof.wall_law_points(nu, lz);
         let top = pts.iter().map(|p| p.0).fold(1.0, f64::max);
-        let viscous: Vec<(f64, f64)> = pts
-            .iter()
-            .map(|p| p.0)
-            .filter(|&y| y <= 15.0)
+        let bottom = pts.iter().map(|p| p.0).fold(1.0, f64::min);
+        let viscous: Vec<(f64, f64)> = (0..=40)
+            .map(|i| bottom * (15.0 / bottom).powf(i as f64 / 40.0))
             .map(|y| (y, y))
             .collect();
         let log: Vec<(f64, f64)> = (0..=40)
@@ -304,7 +308,8 @@ impl Part for GridPart {
             detail: format!(
                 "MAC grid {}×{}×{} of {}×{}×{} m, Δx {:.3e}, Δy {:.3e}, Δz {:.3e}–{:.3e} m; \
                  ν = {:.4e} m²/s; x periodic, y {y}, z walls; {forcing}; \
-                 RK3 + FFT/tridiagonal Poisson; cost about {:.0} flop/cell/step",
+                 RK3 + FFT/tridiagonal Poisson; per step 3 sub-stages and 3 solves, about \
+                 {:.2} s at {GRID_RATE:.1e} cell-updates/s",
                 m.n[0],
                 m.n[1],
                 m.n[2],
@@ -316,8 +321,7 @@ impl Part for GridPart {
                 dz_min,
                 dz_max,
                 f.cfg.nu,
-                // Three sub-stages of ~3×60 (tendencies) + ~40 (FFTs, Thomas) + 20 flop.
-                3.0 * 240.0
+                m.cells() as f64 / GRID_RATE
             ),
         }]
     }

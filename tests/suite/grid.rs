@@ -252,8 +252,8 @@ fn skin_friction(f: &Fluid) -> f64 {
 /// Plane Poiseuille flow at Re_b = U_b L/ν = 100 (L the full height) with the flow rate held:
 /// from the parabola to the discrete steady state (t = 0.15 L²/ν: the slowest transient,
 /// ~e^{−80νt/L²}, has decayed to 6e-6 of the O(Δz²) initial mismatch). C_f = 12/Re_b. The
-/// discrete steady state is u = a(z(L−z) + Δz²/4), so the error is −Δz²/(L² + Δz²): 4e-4 at
-/// 48 cells, within the required 0.5 % at N_z ≥ 32, and the order is 2 (12, 24, 48 cells). The forcing's reported gradient must balance the
+/// discrete steady state is u = a(z(L−z) + Δz²/4), so the error is −Δz²/(L² + Δz²): 1e-3 at
+/// 32 cells, within the required 0.5 % at N_z ≥ 32, and the order is 1.98 (8, 16, 32 cells). The forcing's reported gradient must balance the
 /// wall shear (2τ_w/L) once steady.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
@@ -263,7 +263,7 @@ fn poiseuille_skin_friction_converges_at_second_order() {
     let exact = 12.0 / re;
     let parabola = |[_, _, z]: [f64; 3]| [6.0 * z * (1.0 - z), 0.0, 0.0];
     let mut errors = Vec::new();
-    for nz in [12, 24, 48] {
+    for nz in [8, 16, 32] {
         let mut f = channel(nz, nu, 0.0, Forcing::FlowRate(1.0), [NO_SLIP, NO_SLIP]);
         f.set_velocity(parabola);
         run_to(&mut f, 0.15 / nu);
