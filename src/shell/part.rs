@@ -6,17 +6,23 @@ use std::path::Path;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::drill;
 use super::element::{self, ElementOut, Hourglass, PointStress, Section, V3, dot};
 use super::mesh::Mesh;
 use super::point::{DamagedPoint, DamagedState, ElasticPoint, PlasticPoint, PointModel};
 use super::quad4::{self, Formulation};
 use crate::material::{DamageState, Elastic, Lemaitre, PointState, VonMises};
-use crate::output::vtk::{Field, FieldData, QuadMesh, write_unstructured};
-use crate::scene::schema::{PressureLoad, Probe, ShellBoundary};
+use crate::output::vtk::{
+    Field, FieldData, GHOST_ARRAY, HIDDEN_CELL, QuadMesh, write_unstructured,
+};
+use crate::scene::schema::{History, PressureLoad, Probe, ShellBoundary};
 use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
 
 /// Safety factor on the element step (the LS-DYNA default TSSFAC).
 pub const STEP_SAFETY: f64 = 0.9;
+
+/// The area term of the lumped rotary inertia, m (h²/12 + f A) per corner.
+pub const ROTARY_AREA_FACTOR: f64 = 0.125;
 
 /// Stress resultants of the last force evaluation, per element: N (3), M (3), Q (2).
 type Resultants = [f64; 8];
@@ -38,7 +44,7 @@ impl ShellModel {
     }
 }
 
-/// When an element is removed (DESIGN.md §4.2). A point has failed when D ≥ D_c.
+/// When an element is removed (docs/shell.md). A point has failed when D ≥ D_c.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Erosion {
     Never,
@@ -48,6 +54,69 @@ pub enum Erosion {
     Fraction(f64),
     /// The element's own stable step fell below this [s].
     MinStep(f64),
+}
+
+/// At the 2 × 2 Gauss points of the bilinear quad `x` over [−1, 1]² (weights 1): the shape
+/// functions N_a and the area vector x_ξ × x_η.
+fn gauss_area_vectors(x: &[V3; 4]) -> [([f64; 4], V3); 4] {
+    const XI: [f64; 4] = [-1.0, 1.0, 1.0, -1.0];
+    const ETA: [f64; 4] = [-1.0, -1.0, 1.0, 1.0];
+    let g = 1.0 / 3f64.sqrt();
+    [(-g, -g), (g, -g), (g, g), (-g, g)].map(|(s, t)| {
+        let mut dxi = [0.0; 3];
+        let mut deta = [0.0; 3];
+        for c in 0..4 {
+            for a in 0..3 {
+                dxi[a] += 0.25 * XI[c] * (1.0 + t * ETA[c]) * x[c][a];
+                deta[a] += 0.25 * ETA[c] * (1.0 + s * XI[c]) * x[c][a];
+            }
+        }
+        let shape = std::array::from_fn(|c| 0.25 * (1.0 + s * XI[c]) * (1.0 + t * ETA[c]));
+        (shape, element::cross(dxi, deta))
+    })
+}
+
+/// Each corner's share ∫ N_a (x_ξ × x_η) dξ dη of the vector area of the bilinear quad `x`,
+/// exact by 2 × 2 Gauss points (the integrand is at most quadratic in ξ and in η): the
+/// consistent lumping of a pressure. On a closed surface the shares cancel.
+pub fn corner_vector_areas(x: &[V3; 4]) -> [V3; 4] {
+    let mut out = [[0.0; 3]; 4];
+    for (shape, n) in gauss_area_vectors(x) {
+        for c in 0..4 {
+            for a in 0..3 {
+                out[c][a] += shape[c] * n[a];
+            }
+        }
+    }
+    out
+}
+
+/// Each corner's share ∫ N_a |x_ξ × x_η| dξ dη of the quad's area (exact on flat quads): the
+/// consistent lumping of a uniform traction.
+pub fn corner_areas(x: &[V3; 4]) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    for (shape, n) in gauss_area_vectors(x) {
+        let j = dot(n, n).sqrt();
+        for c in 0..4 {
+            out[c] += shape[c] * j;
+        }
+    }
+    out
+}
+
+/// A follower pressure on a set of elements, lumped consistently every evaluation.
+struct SetPressure {
+    elements: Vec<u32>,
+    load: PressureLoad,
+}
+
+/// How a prescribed degree of freedom moves.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drive {
+    /// Velocity [m/s or rad/s] in time.
+    Velocity(History),
+    /// Displacement from the initial position [m] in time (translations only).
+    Displacement(History),
 }
 
 /// Point model and history, chosen once per part: the element loop is monomorphised on the
@@ -79,6 +148,9 @@ pub struct ShellPart {
     inertia: Vec<f64>,
     /// Fixed degrees of freedom per node (3 translations, 3 rotations).
     fixed: Vec<[bool; 6]>,
+    /// Per node, the drilling axis removed from its angular velocity ([`drill`]), from the
+    /// last evaluation.
+    drill: Vec<Option<V3>>,
     /// CSR node → (element, corner).
     adj_start: Vec<usize>,
     adj: Vec<(u32, u8)>,
@@ -90,8 +162,8 @@ pub struct ShellPart {
     erosion: Erosion,
     /// Initial element areas, for the eroded area fraction.
     area0: Vec<f64>,
-    /// Prescribed velocities (node, dof 0–5, value), applied after every kick.
-    prescribed: Vec<(u32, u8, f64)>,
+    /// Prescribed degrees of freedom (node, dof 0–5, motion), applied after every kick.
+    prescribed: Vec<(u32, u8, Drive)>,
     /// Nodal forces and moments of fixed global direction (node, [f; m]).
     loads: Vec<(u32, [f64; 6])>,
     /// The loads of the last evaluation, for the trapezoidal external work.
@@ -99,6 +171,8 @@ pub struct ShellPart {
     hg: Vec<Hourglass>,
     resultants: Vec<Resultants>,
     pressure: Option<PressureLoad>,
+    /// Follower pressures on element sets (`[[part.surface_load]]`).
+    set_pressures: Vec<SetPressure>,
     damping: f64,
     gravity: V3,
     time: f64,
@@ -108,10 +182,10 @@ pub struct ShellPart {
     e_hourglass: f64,
     w_external: f64,
     /// Contact surface: two triangles per quad, their active flags and the nodes' inverse
-    /// masses (0 where a translation is fixed); built on first use.
+    /// masses per global translation (0 where that translation is fixed); built on first use.
     contact_tris: Vec<[u32; 3]>,
     contact_active: Vec<bool>,
-    contact_inv_mass: Vec<f64>,
+    contact_inv_mass: Vec<[f64; 3]>,
     e_damping: f64,
     e_plastic: f64,
     /// Time and origin (see [`ShellPart::failure_origin`]) of the first erosion.
@@ -194,8 +268,11 @@ impl ShellPart {
             area0.push(out.area);
             let m = spec.density * h * out.area / 4.0;
             // Scaled rotary inertia: the A/8 term keeps the transverse-shear rotation modes
-            // slower than the membrane modes, so they never set the step.
-            let j = m * (h * h / 12.0 + out.area / 8.0);
+            // slower than the membrane modes, so they never set the step (a quarter of it
+            // does not: measured unstable). It lowers the bending frequencies a mesh resolves
+            // by a share that falls as the element area: −2.7 % for a clamped plate's first
+            // mode at 8 × 8 against the unscaled inertia ρh³/12 (tests/suite/shell_obstacle.rs).
+            let j = m * (h * h / 12.0 + ROTARY_AREA_FACTOR * out.area);
             for &i in q {
                 mass[i as usize] += m;
                 inertia[i as usize] += j;
@@ -244,6 +321,7 @@ impl ShellPart {
             mass,
             inertia,
             fixed,
+            drill: vec![None; nn],
             adj_start,
             adj,
             stress: vec![[0.0; 5]; np],
@@ -258,6 +336,7 @@ impl ShellPart {
             hg: vec![[0.0; 5]; ne],
             resultants: vec![[0.0; 8]; ne],
             pressure: spec.pressure,
+            set_pressures: Vec::new(),
             damping: spec.damping,
             gravity: spec.gravity,
             time: 0.0,
@@ -292,6 +371,21 @@ impl ShellPart {
         self
     }
 
+    /// The part with rotary inertia m (h²/12 + f A) per element corner instead of the
+    /// default f = [`ROTARY_AREA_FACTOR`] (a smaller f shortens the rotational periods, which
+    /// must stay above the step's: for studies of the scaling's effect on frequencies).
+    pub fn with_rotary_area_factor(mut self, f: f64) -> Self {
+        let h = self.section.thickness;
+        self.inertia.iter_mut().for_each(|j| *j = 0.0);
+        for (q, &a) in self.quads.iter().zip(&self.area0) {
+            let m = self.density * h * a / 4.0;
+            for &i in q {
+                self.inertia[i as usize] += m * (h * h / 12.0 + f * a);
+            }
+        }
+        self
+    }
+
     pub fn formulation(&self) -> Formulation {
         self.formulation
     }
@@ -314,9 +408,33 @@ impl ShellPart {
     /// Fixes degree of freedom `dof` (0–2 translations, 3–5 rotations) of `node` at velocity
     /// `value` (driven tests). The reaction's work is not part of `external_work`.
     pub fn prescribe(&mut self, node: usize, dof: usize, value: f64) {
+        self.drive(node, dof, Drive::Velocity(History::Constant(value)));
+    }
+
+    /// Prescribes degree of freedom `dof` of `node` by `motion` (a displacement on a
+    /// translation only). The reaction's work is not part of `external_work`.
+    pub fn drive(&mut self, node: usize, dof: usize, motion: Drive) {
+        assert!(
+            dof < 3 || matches!(motion, Drive::Velocity(_)),
+            "a displacement drives a translation"
+        );
         self.fixed[node][dof] = true;
-        self.prescribed.push((node as u32, dof as u8, value));
-        self.apply_prescribed();
+        self.prescribed.push((node as u32, dof as u8, motion));
+        self.apply_prescribed(None);
+    }
+
+    /// Sets the velocity and angular velocity of `node` (initial conditions); the degrees of
+    /// freedom fixed so far stay at rest, prescribed ones keep their motion.
+    pub fn set_velocity(&mut self, node: usize, v: Option<V3>, w: Option<V3>) {
+        for a in 0..3 {
+            if let Some(v) = v {
+                self.v[node][a] = if self.fixed[node][a] { 0.0 } else { v[a] };
+            }
+            if let Some(w) = w {
+                self.w[node][a] = if self.fixed[node][3 + a] { 0.0 } else { w[a] };
+            }
+        }
+        self.apply_prescribed(None);
     }
 
     /// Fixes the degrees of freedom of `node` marked in `dofs` (at rest).
@@ -338,6 +456,54 @@ impl ShellPart {
         }
     }
 
+    /// A follower pressure on `elements`, along their current normals (e_ξ × e_η of the
+    /// node order), lumped by [`corner_vector_areas`]; counted in `external_work`.
+    pub fn add_set_pressure(&mut self, elements: Vec<usize>, load: PressureLoad) {
+        let elements = elements.into_iter().map(|e| e as u32).collect();
+        self.set_pressures.push(SetPressure { elements, load });
+    }
+
+    /// A traction of fixed global direction [Pa, per unit initial area] on `elements`,
+    /// lumped to their nodes by [`corner_areas`] of the initial geometry.
+    pub fn add_traction(&mut self, elements: &[usize], traction: V3) {
+        for &e in elements {
+            let q = self.quads[e];
+            let shares = corner_areas(&q.map(|i| self.x0[i as usize]));
+            for (c, &i) in q.iter().enumerate() {
+                let f = traction.map(|t| t * shares[c]);
+                self.add_load(i as usize, [f[0], f[1], f[2], 0.0, 0.0, 0.0]);
+            }
+        }
+    }
+
+    /// Sum of the external nodal forces of the last evaluation (pressures, gravity,
+    /// loads and tractions).
+    pub fn external_force_total(&self) -> V3 {
+        let mut s = [0.0; 3];
+        for f in &self.f_ext {
+            for a in 0..3 {
+                s[a] += f[a];
+            }
+        }
+        for (_, l) in &self.loads {
+            for a in 0..3 {
+                s[a] += l[a];
+            }
+        }
+        s
+    }
+
+    /// Sum of the nodal forces and moments of fixed direction (loads and tractions).
+    pub fn load_total(&self) -> [f64; 6] {
+        let mut s = [0.0; 6];
+        for (_, l) in &self.loads {
+            for d in 0..6 {
+                s[d] += l[d];
+            }
+        }
+        s
+    }
+
     /// Adds `load` to the nodal force and moment on `node` (see [`Self::set_load`]).
     pub fn add_load(&mut self, node: usize, load: [f64; 6]) {
         let now = self
@@ -348,9 +514,25 @@ impl ShellPart {
         self.set_load(node, std::array::from_fn(|d| now[d] + load[d]));
     }
 
-    fn apply_prescribed(&mut self) {
-        for &(i, a, val) in &self.prescribed {
-            let (i, a) = (i as usize, a as usize);
+    /// Velocities of the prescribed degrees of freedom at the part's time t. Before a drift
+    /// of `drift` = Some(dt): a velocity history at the drift's midpoint, and for a
+    /// displacement the velocity that lands it on its history at t + dt exactly; after the
+    /// drift (None): the velocity at t, and a displacement's mean rate over the last step.
+    fn apply_prescribed(&mut self, drift: Option<f64>) {
+        let t = self.time;
+        for (i, a, motion) in &self.prescribed {
+            let (i, a) = (*i as usize, *a as usize);
+            let val = match (motion, drift) {
+                (Drive::Velocity(h), Some(dt)) => h.at(t + 0.5 * dt),
+                (Drive::Velocity(h), None) => h.at(t),
+                (Drive::Displacement(h), Some(dt)) if dt > 0.0 => {
+                    (h.at(t + dt) - (self.x[i][a] - self.x0[i][a])) / dt
+                }
+                (Drive::Displacement(h), None) if self.dt > 0.0 => {
+                    (h.at(t) - h.at(t - self.dt)) / self.dt
+                }
+                (Drive::Displacement(_), _) => 0.0,
+            };
             if a < 3 {
                 self.v[i][a] = val;
             } else {
@@ -623,7 +805,7 @@ impl ShellPart {
         }
         let p = self.pressure_now();
         let (adj_start, adj, mass, g) = (&self.adj_start, &self.adj, &self.mass, self.gravity);
-        let (f_new, fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
+        let (mut f_new, mut fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
             .into_par_iter()
             .map(|i| {
                 let mut f = [0.0; 6];
@@ -645,6 +827,33 @@ impl ShellPart {
                 (f, fe)
             })
             .unzip();
+        for sp in &self.set_pressures {
+            let p = sp.load.at(self.time);
+            for &e in &sp.elements {
+                if self.eroded[e as usize] {
+                    continue;
+                }
+                let q = self.quads[e as usize];
+                let shares = corner_vector_areas(&q.map(|i| self.x[i as usize]));
+                for (c, &i) in q.iter().enumerate() {
+                    for a in 0..3 {
+                        fext_new[i as usize][a] += p * shares[c][a];
+                        f_new[i as usize][a] += p * shares[c][a];
+                    }
+                }
+            }
+        }
+        let fixed = &self.fixed;
+        self.drill = (0..self.x.len())
+            .into_par_iter()
+            .map(|i| {
+                let around = adj[adj_start[i]..adj_start[i + 1]].iter().map(|&(e, _)| {
+                    let o = &outs[e as usize];
+                    (o.normal, o.area)
+                });
+                drill::axis(around, [fixed[i][3], fixed[i][4], fixed[i][5]])
+            })
+            .collect();
         // Work of the external force over the step: trapezoid in force, mid-step velocity.
         let mut dw = 0.0;
         for i in 0..self.x.len() {
@@ -655,7 +864,6 @@ impl ShellPart {
             ];
             dw += dot(df, self.v[i]) * dt;
         }
-        let mut f_new = f_new;
         for ((i, l), last) in self.loads.iter().zip(&mut self.loads_last) {
             let i = *i as usize;
             for a in 0..3 {
@@ -686,6 +894,15 @@ impl ShellPart {
         }
     }
 
+    /// Keeps the angular velocity of every node on a smooth part of the surface tangent to it.
+    fn remove_drill(&mut self) {
+        for (w, axis) in self.w.iter_mut().zip(&self.drill) {
+            if let Some(a) = axis {
+                drill::remove(w, *a);
+            }
+        }
+    }
+
     /// Half kick: v ← v + dt/2 (F/m − c v), explicit in the damping term.
     fn kick_explicit(&mut self, dt: f64) {
         let c = self.damping;
@@ -711,7 +928,8 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
-        self.apply_prescribed();
+        self.remove_drill();
+        self.apply_prescribed(Some(dt));
     }
 
     /// Half kick with the damping term implicit: v ← (v + dt/2 F/m) / (1 + c dt/2).
@@ -740,7 +958,8 @@ impl ShellPart {
             }
         }
         self.e_damping += loss;
-        self.apply_prescribed();
+        self.remove_drill();
+        self.apply_prescribed(None);
     }
 
     fn mesh_write(&self, path: &Path) -> std::io::Result<()> {
@@ -787,6 +1006,11 @@ impl ShellPart {
             }
         }
         let eroded: Vec<i32> = self.eroded.iter().map(|&b| b as i32).collect();
+        let ghost: Vec<u8> = self
+            .eroded
+            .iter()
+            .map(|&b| if b { HIDDEN_CELL } else { 0 })
+            .collect();
         let mut mesh = QuadMesh {
             points: &self.x,
             quads: &self.quads,
@@ -823,10 +1047,15 @@ impl ShellPart {
                 },
             ],
         };
-        if self.erosion != Erosion::Never {
+        if self.erosion != Erosion::Never || self.eroded.iter().any(|&b| b) {
             mesh.cell_fields.push(Field::Scalar {
                 name: "eroded",
                 data: FieldData::I32(&eroded),
+            });
+            // Eroded elements (and cut holes) are hidden by default; `eroded` shows them.
+            mesh.cell_fields.push(Field::Scalar {
+                name: GHOST_ARRAY,
+                data: FieldData::U8(&ghost),
             });
         }
         for (name, data) in layer_names.iter().zip(&layer_data) {
@@ -1098,11 +1327,13 @@ impl Part for ShellPart {
             }
             self.contact_inv_mass = (0..self.x.len())
                 .map(|i| {
-                    if self.fixed[i][..3].iter().any(|&f| f) {
-                        0.0
-                    } else {
-                        1.0 / self.mass[i]
-                    }
+                    std::array::from_fn(|a| {
+                        if self.fixed[i][a] {
+                            0.0
+                        } else {
+                            1.0 / self.mass[i]
+                        }
+                    })
                 })
                 .collect();
             self.contact_active = vec![true; self.contact_tris.len()];

@@ -136,6 +136,7 @@ fn frames_and_series_read_back() {
 
     let mut last_time = f64::NEG_INFINITY;
     let mut liquid_times = Vec::new();
+    let mut wall_files = std::collections::HashSet::new();
     for f in &frames {
         let file = f.str_at("file");
         let time = f.num_at("time");
@@ -173,9 +174,13 @@ fn frames_and_series_read_back() {
         if !base.starts_with("liquid_") {
             assert!(base.starts_with("walls_"), "unexpected frame file {file}");
             assert_eq!(f.num_at("part"), 1.0, "{file}");
+            assert_eq!(f.str_at("name"), "walls", "{file}: block name");
+            // Extrapolated wall fields change every step: each frame has its own wall file.
+            assert!(wall_files.insert(base.to_string()), "{file} listed twice");
             continue;
         }
         assert_eq!(f.num_at("part"), 0.0, "{file}");
+        assert_eq!(f.str_at("name"), "liquid", "{file}: block name");
         assert_eq!(
             points, n_liquid as f64,
             "{file}: one point per liquid particle"
@@ -211,12 +216,32 @@ fn frames_and_series_read_back() {
         "frame times must increase: {liquid_times:?}"
     );
     assert_eq!(liquid_times.len(), summary.frames);
+    assert_eq!(wall_files.len(), summary.frames, "a wall file per frame");
 
     // globals.csv: the documented columns first (later additions go after them, so scripts
     // indexing columns keep working), a row per sample, mass conserved.
     let text = std::fs::read_to_string(dir.join("globals.csv")).unwrap();
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let cells: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    // Units in brackets (per metre of depth in 2-D); a count has none.
+    assert_eq!(
+        cells[..8.min(cells.len())],
+        [
+            "time [s]",
+            "step",
+            "dt [s]",
+            "kinetic [J/m]",
+            "potential [J/m]",
+            "mass [kg/m]",
+            "max_pressure [Pa]",
+            "max_speed [m/s]"
+        ],
+        "globals.csv header"
+    );
+    let header: Vec<&str> = cells
+        .iter()
+        .map(|c| rupture::output::column_name(c))
+        .collect();
     assert_eq!(
         header[..GLOBALS.len().min(header.len())],
         GLOBALS,
@@ -235,6 +260,14 @@ fn frames_and_series_read_back() {
         })
         .collect();
     assert!(rows.len() >= 3, "{text}");
+    // The step number is written as an integer (not 6.9e1).
+    for l in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+        let step = l.split(',').nth(1).unwrap_or("");
+        assert!(
+            !step.is_empty() && step.bytes().all(|b| b.is_ascii_digit()),
+            "step `{step}` in globals.csv"
+        );
+    }
     assert_eq!(rows.len(), sim.globals_series.rows().len());
     let m0 = rows[0][MASS];
     assert!(m0 > 0.0, "{text}");
@@ -252,7 +285,7 @@ fn frames_and_series_read_back() {
 
 /// Just enough JSON for read_vtk.py's lines.
 #[derive(Debug, Clone, PartialEq)]
-enum Json {
+pub(super) enum Json {
     Null,
     Bool(bool),
     Num(f64),
@@ -262,7 +295,7 @@ enum Json {
 }
 
 impl Json {
-    fn parse(text: &str) -> Result<Json, String> {
+    pub(super) fn parse(text: &str) -> Result<Json, String> {
         let mut p = JsonParser {
             s: text.as_bytes(),
             i: 0,
@@ -275,21 +308,21 @@ impl Json {
         Ok(v)
     }
 
-    fn get(&self, key: &str) -> Option<&Json> {
+    pub(super) fn get(&self, key: &str) -> Option<&Json> {
         match self {
             Json::Obj(kv) => kv.iter().find(|(k, _)| k == key).map(|(_, v)| v),
             _ => None,
         }
     }
 
-    fn num(&self) -> Option<f64> {
+    pub(super) fn num(&self) -> Option<f64> {
         match self {
             Json::Num(x) => Some(*x),
             _ => None,
         }
     }
 
-    fn array(&self) -> Option<&[Json]> {
+    pub(super) fn array(&self) -> Option<&[Json]> {
         match self {
             Json::Arr(a) => Some(a),
             _ => None,
@@ -297,14 +330,14 @@ impl Json {
     }
 
     #[track_caller]
-    fn num_at(&self, key: &str) -> f64 {
+    pub(super) fn num_at(&self, key: &str) -> f64 {
         self.get(key)
             .and_then(Json::num)
             .unwrap_or_else(|| panic!("no number `{key}` in {self:?}"))
     }
 
     #[track_caller]
-    fn str_at(&self, key: &str) -> &str {
+    pub(super) fn str_at(&self, key: &str) -> &str {
         match self.get(key) {
             Some(Json::Str(s)) => s,
             _ => panic!("no string `{key}` in {self:?}"),
