@@ -478,7 +478,7 @@ impl fmt::Display for LbmReport {
         )?;
         writeln!(f, "  timed steps          {:>12}", self.steps)?;
         writeln!(f, "  wall time            {:>12.3} s", self.seconds)?;
-        writeln!(f, "  MLUPS                {:>12.2}", mlups)?;
+        writeln!(f, "  MLUPS                {mlups:>12.2}")?;
         writeln!(
             f,
             "  bytes/update         {:>12.0} B (+{:.0} B write-allocate)",
@@ -495,7 +495,7 @@ impl fmt::Display for LbmReport {
             150.0 * bw / TRIAD_BANDWIDTH
         )?;
         if let Some(l) = &self.load {
-            writeln!(f, "  load average         {:>12}", l)?;
+            writeln!(f, "  load average         {l:>12}")?;
         }
         Ok(())
     }

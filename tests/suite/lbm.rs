@@ -148,9 +148,12 @@ fn lbm_zou_he_faces_carry_uniform_flow() {
         lat.step();
     }
     let (rho, u) = lat.fields();
-    for k in 0..rho.len() {
-        assert!((rho[k] - 1.0).abs() < 1e-12, "node {k}: ρ {}", rho[k]);
-        assert!((u[k][0] - u_in).abs() < 1e-12 && u[k][1].abs() < 1e-12);
+    for (k, (r, v)) in rho.iter().zip(&u).enumerate() {
+        assert!((r - 1.0).abs() < 1e-12, "node {k}: ρ {r}");
+        assert!(
+            (v[0] - u_in).abs() < 1e-12 && v[1].abs() < 1e-12,
+            "node {k}: u {v:?}"
+        );
     }
 }
 
