@@ -54,6 +54,10 @@ enum Command {
         /// Continue from a checkpoint written by an earlier run of the same scene.
         #[arg(long, value_name = "FILE")]
         restart: Option<PathBuf>,
+        /// With --restart: continue although the scene's physics (materials, parts,
+        /// resolution, ...) differs from the checkpoint's; the differences are listed.
+        #[arg(long, requires = "restart")]
+        allow_physics_change: bool,
         /// Worker threads (default: run.threads of the scene; 0 uses every core).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
@@ -199,6 +203,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    quiet_on_closed_stdout();
     let cli = Cli::parse();
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
@@ -209,11 +214,21 @@ fn main() -> ExitCode {
     }
 }
 
+/// `rupture info | head -1` ends quietly when the reader leaves: the default action of
+/// SIGPIPE, as for every Unix filter, instead of a panic in `println!` (Rust ignores SIGPIPE).
+fn quiet_on_closed_stdout() {
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn pool(threads: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .context("starting the worker threads")
+        .with_context(|| format!("starting {threads} worker threads (run.threads)"))
 }
 
 fn dispatch(cmd: Command) -> Result<()> {
@@ -223,10 +238,13 @@ fn dispatch(cmd: Command) -> Result<()> {
             out,
             set,
             restart,
+            allow_physics_change,
             threads,
             quiet,
         } => {
             let scene = scene::load(&path, &set)?;
+            // Before anything is built: the process itself is part of the estimate.
+            let estimate = scene::budget::estimate(&scene);
             let out_dir = out.unwrap_or_else(|| scene::default_out_dir(&scene));
             let pool = pool(threads.unwrap_or(scene.run.threads))?;
             let invocation = Invocation {
@@ -234,15 +252,22 @@ fn dispatch(cmd: Command) -> Result<()> {
                 set,
                 out: out_dir.clone(),
             };
-            pool.install(|| run(&scene, &invocation, restart, !quiet))
+            let restart = Restart {
+                from: restart,
+                allow_physics_change,
+            };
+            pool.install(|| run(&scene, &estimate, &invocation, restart, !quiet))
         }
         Command::Check { scene: path, set } => {
             let scene = scene::load(&path, &set)?;
-            let mut sim = scene::build(&scene, PathBuf::from("unused"));
+            let estimate = scene::budget::estimate(&scene);
+            // `check` writes nothing: no output folder, no failure files.
+            let mut sim = scene::build(&scene, std::env::temp_dir().join("rupture-check"));
+            sim.write_files = false;
             let pool = pool(scene.run.threads)?;
             pool.install(|| -> Result<()> {
                 sim.initialise()?;
-                print!("{}", plan_text(&scene, &sim));
+                print!("{}", plan_text(&scene, &estimate, &sim));
                 Ok(())
             })?;
             println!("scene is valid: {}", path.display());
@@ -350,12 +375,20 @@ fn dispatch(cmd: Command) -> Result<()> {
                 }
                 return Ok(());
             }
+            let mut failed = 0;
             if !collect {
-                let (ran, failed) = scan.run(true)?;
+                let (ran, f) = scan.run(true)?;
+                failed = f;
                 eprintln!("scan: ran {ran} point(s), {failed} failed");
             }
             print!("{}", scan.collect()?);
             println!("written: {}", scan.out.join("results.csv").display());
+            if failed > 0 {
+                bail!(
+                    "{failed} point(s) failed: see point_NNNN/failed and point.log in {}",
+                    scan.out.display()
+                );
+            }
             Ok(())
         }
         Command::Bench {
@@ -504,7 +537,7 @@ impl Log {
     }
 }
 
-fn plan_text(scene: &scene::Scene, sim: &Simulation) -> String {
+fn plan_text(scene: &scene::Scene, estimate: &scene::budget::Estimate, sim: &Simulation) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let _ = writeln!(s, "scene {} ({}-D)", scene.file, scene.run.dimension);
@@ -565,8 +598,9 @@ fn plan_text(scene: &scene::Scene, sim: &Simulation) -> String {
     let grid = sim.parts.iter().any(|p| p.stages() > 0);
     let _ = writeln!(
         s,
-        "memory: about {:.1} MiB; work: about {:.3e} {}",
-        sim.memory_bytes() as f64 / (1024.0 * 1024.0),
+        "memory: about {:.1} MiB at peak (state {:.1} MiB); work: about {:.3e} {}",
+        estimate.total() / MIB,
+        sim.memory_bytes() as f64 / MIB,
         steps * sim.item_count() as f64,
         if grid { "cell-steps" } else { "particle-steps" }
     );
@@ -607,12 +641,25 @@ fn write_scene_as_run(inv: &Invocation) -> Result<()> {
         .with_context(|| format!("writing {}", inv.out.join("scene.toml").display()))
 }
 
+const MIB: f64 = 1024.0 * 1024.0;
+
+/// `--restart FILE` and whether its physics may differ.
+struct Restart {
+    from: Option<PathBuf>,
+    allow_physics_change: bool,
+}
+
 fn run(
     scene: &scene::Scene,
+    estimate: &scene::budget::Estimate,
     inv: &Invocation,
-    restart: Option<PathBuf>,
+    restart: Restart,
     progress: bool,
 ) -> Result<()> {
+    let Restart {
+        from: restart,
+        allow_physics_change,
+    } = restart;
     let out_dir = inv.out.clone();
     write_scene_as_run(inv)?;
     // A restarted run appends to the log of the run it continues.
@@ -635,6 +682,7 @@ fn run(
     ));
     let mut sim = scene::build(scene, out_dir.clone());
     sim.progress = progress;
+    sim.allow_physics_change = allow_physics_change;
     let flag = sim.interrupt.clone();
     // A second Ctrl-C while the checkpoint is written still ends the process.
     let _ = ctrlc::set_handler(move || {
@@ -657,7 +705,7 @@ fn run(
     } else {
         sim.initialise()?;
     }
-    log.say(&plan_text(scene, &sim));
+    log.say(&plan_text(scene, estimate, &sim));
     log.say(&format!("output: {}\n", out_dir.display()));
     match sim.run() {
         Ok(s) => {
@@ -692,6 +740,9 @@ fn run(
                 "output: {}/frames.pvd (open in ParaView), probes.csv, globals.csv, scene.toml, run.log",
                 out_dir.display()
             );
+            if let Some(peak) = scene::budget::peak_bytes() {
+                let _ = writeln!(text, "peak memory: {:.1} MiB", peak / MIB);
+            }
             log.say(&text);
             Ok(())
         }
