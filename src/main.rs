@@ -540,8 +540,11 @@ fn plan_text(scene: &scene::Scene, sim: &Simulation) -> String {
             scene::schema::Interaction::Contact(c) => {
                 let _ = writeln!(
                     s,
-                    "  contact          {:?}  {} (liquid particles) against {} (facets, both faces), {} sweeps",
-                    c.method, c.between[0], c.between[1], c.iterations
+                    "  contact          {}  {} (liquid particles) against {} (facets, both faces), {} sweeps",
+                    format!("{:?}", c.method).to_lowercase(),
+                    c.between[0],
+                    c.between[1],
+                    c.iterations
                 );
             }
         }

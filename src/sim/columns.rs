@@ -35,6 +35,13 @@ pub fn probe(probe: &Probe, column: &str, dimension: usize) -> (&'static str, bo
         },
         Probe::Front(_) | Probe::NodeDisplacement(_) => ("m", false),
         Probe::WallForce(_) => (if dimension == 2 { "N/m" } else { "N" }, false),
+        // The grid channel's statistics: only the columns whose unit is plain from the name.
+        Probe::Channel(_) => match suffix {
+            "bulk_velocity" => ("m/s", false),
+            "re_tau" | "cf" => ("1", false),
+            "max_divergence" => ("1/s", false),
+            _ => ("", false),
+        },
         Probe::ShellEnergy(_) | Probe::Rupture(_) => match suffix {
             "kinetic" | "internal" | "hourglass" | "external_work" | "damping" | "plastic" => {
                 ("J", false)
