@@ -551,16 +551,23 @@ fn plan_text(scene: &scene::Scene, sim: &Simulation) -> String {
     }
     let dt = sim.dt();
     let steps = (scene.run.end_time / dt).ceil();
+    // run.cfl sets the SPH step only; shells and peridynamic parts have their own factors.
+    let cfl = if scene.sph.is_some() {
+        format!(" (cfl {})", scene.run.cfl)
+    } else {
+        String::new()
+    };
     let _ = writeln!(
         s,
-        "stable step: {dt:.4e} s (cfl {}); about {steps:.0} steps to t = {} s",
-        scene.run.cfl, scene.run.end_time
+        "stable step: {dt:.4e} s{cfl}; about {steps:.0} steps to t = {} s",
+        scene.run.end_time
     );
     let _ = writeln!(
         s,
-        "memory: about {:.1} MiB; work: about {:.3e} particle-steps",
+        "memory: about {:.1} MiB; work: about {:.3e} {}",
         sim.memory_bytes() as f64 / (1024.0 * 1024.0),
-        steps * sim.item_count() as f64
+        steps * sim.item_count() as f64,
+        work_unit(sim)
     );
     let _ = writeln!(
         s,
@@ -570,6 +577,25 @@ fn plan_text(scene: &scene::Scene, sim: &Simulation) -> String {
         sim.probe_interval
     );
     s
+}
+
+/// What one unit of work is: "particle-steps", "element-steps", or both kinds of item.
+fn work_unit(sim: &Simulation) -> &'static str {
+    let kinds: Vec<String> = sim
+        .parts
+        .iter()
+        .flat_map(|p| p.describe())
+        .map(|d| d.kind)
+        .collect();
+    let shells = kinds.iter().any(|k| k == "shell");
+    let grids = kinds.iter().any(|k| k == "grid");
+    let particles = kinds.iter().any(|k| k != "shell" && k != "grid");
+    match (particles, shells, grids) {
+        (true, false, false) => "particle-steps",
+        (false, true, false) => "element-steps",
+        (false, false, true) => "cell-steps",
+        _ => "item-steps (particles, elements and cells)",
+    }
 }
 
 /// `scene.toml` in the output folder: the scene with its overrides applied, runnable as it is.
@@ -657,16 +683,18 @@ fn run(
             let mut text = String::new();
             let _ = writeln!(
                 text,
-                "done: t = {:.6e} s in {} steps, {:.2} s wall, {:.3e} particle-steps/s, {} frames",
+                "done: t = {:.6e} s in {} steps, {:.2} s wall, {:.3e} {}/s, {} frames",
                 s.time,
                 s.steps,
                 s.wall.as_secs_f64(),
                 s.item_steps as f64 / s.wall.as_secs_f64().max(1e-9),
+                work_unit(&sim),
                 s.frames
             );
             let _ = writeln!(text, "wall time per phase:");
             let total = s.wall.as_secs_f64().max(1e-9);
-            for (name, d) in s.timers.rows() {
+            // Phases a scene does not have (neighbour search without SPH) stay out.
+            for (name, d) in s.timers.rows().into_iter().filter(|(_, d)| !d.is_zero()) {
                 let _ = writeln!(
                     text,
                     "  {name:<20} {:>9.3} s  {:>5.1} %",
