@@ -573,36 +573,40 @@ fn plan_text(scene: &scene::Scene, estimate: &scene::budget::Estimate, sim: &Sim
             scene::schema::Interaction::Contact(c) => {
                 let _ = writeln!(
                     s,
-                    "  contact          {:?}  {} (liquid particles) against {} (facets, both faces), {} sweeps",
-                    c.method, c.between[0], c.between[1], c.iterations
+                    "  contact          {}  {} (liquid particles) against {} (facets, both faces), {} sweeps",
+                    format!("{:?}", c.method).to_lowercase(),
+                    c.between[0],
+                    c.between[1],
+                    c.iterations
                 );
             }
         }
     }
     let dt = sim.dt();
     let steps = (scene.run.end_time / dt).ceil();
-    // A grid fluid's step follows its own rule and Courant number (the part's `cfl`).
-    let cfl = scene
-        .parts
-        .iter()
-        .find_map(|p| match p {
-            scene::schema::Part::GridFluid(g) => Some(g.cfl),
-            _ => None,
-        })
-        .unwrap_or(scene.run.cfl);
+    // run.cfl sets the SPH step only; a grid fluid has its own Courant number (the part's
+    // `cfl`); shells and peridynamic parts have their own factors.
+    let grid_cfl = scene.parts.iter().find_map(|p| match p {
+        scene::schema::Part::GridFluid(g) => Some(g.cfl),
+        _ => None,
+    });
+    let cfl = match (scene.sph.is_some(), grid_cfl) {
+        (true, _) => format!(" (cfl {})", scene.run.cfl),
+        (false, Some(c)) => format!(" (cfl {c})"),
+        (false, None) => String::new(),
+    };
     let _ = writeln!(
         s,
-        "stable step: {dt:.4e} s (cfl {cfl}); about {steps:.0} steps to t = {} s",
+        "stable step: {dt:.4e} s{cfl}; about {steps:.0} steps to t = {} s",
         scene.run.end_time
     );
-    let grid = sim.parts.iter().any(|p| p.stages() > 0);
     let _ = writeln!(
         s,
         "memory: about {:.1} MiB at peak (state {:.1} MiB); work: about {:.3e} {}",
         estimate.total() / MIB,
         sim.memory_bytes() as f64 / MIB,
         steps * sim.item_count() as f64,
-        if grid { "cell-steps" } else { "particle-steps" }
+        work_unit(sim)
     );
     let _ = writeln!(
         s,
@@ -612,6 +616,25 @@ fn plan_text(scene: &scene::Scene, estimate: &scene::budget::Estimate, sim: &Sim
         sim.probe_interval
     );
     s
+}
+
+/// What one unit of work is: "particle-steps", "element-steps", or both kinds of item.
+fn work_unit(sim: &Simulation) -> &'static str {
+    let kinds: Vec<String> = sim
+        .parts
+        .iter()
+        .flat_map(|p| p.describe())
+        .map(|d| d.kind)
+        .collect();
+    let shells = kinds.iter().any(|k| k == "shell");
+    let grids = kinds.iter().any(|k| k == "grid");
+    let particles = kinds.iter().any(|k| k != "shell" && k != "grid");
+    match (particles, shells, grids) {
+        (true, false, false) => "particle-steps",
+        (false, true, false) => "element-steps",
+        (false, false, true) => "cell-steps",
+        _ => "item-steps (particles, elements and cells)",
+    }
 }
 
 /// `scene.toml` in the output folder: the scene with its overrides applied, runnable as it is.
@@ -709,25 +732,22 @@ fn run(
     log.say(&format!("output: {}\n", out_dir.display()));
     match sim.run() {
         Ok(s) => {
-            let unit = if sim.parts.iter().any(|p| p.stages() > 0) {
-                "cell-updates/s"
-            } else {
-                "particle-steps/s"
-            };
             use std::fmt::Write as _;
             let mut text = String::new();
             let _ = writeln!(
                 text,
-                "done: t = {:.6e} s in {} steps, {:.2} s wall, {:.3e} {unit}, {} frames",
+                "done: t = {:.6e} s in {} steps, {:.2} s wall, {:.3e} {}/s, {} frames",
                 s.time,
                 s.steps,
                 s.wall.as_secs_f64(),
                 s.item_steps as f64 / s.wall.as_secs_f64().max(1e-9),
+                work_unit(&sim),
                 s.frames
             );
             let _ = writeln!(text, "wall time per phase:");
             let total = s.wall.as_secs_f64().max(1e-9);
-            for (name, d) in s.timers.rows() {
+            // Phases a scene does not have (neighbour search without SPH) stay out.
+            for (name, d) in s.timers.rows().into_iter().filter(|(_, d)| !d.is_zero()) {
                 let _ = writeln!(
                     text,
                     "  {name:<20} {:>9.3} s  {:>5.1} %",
