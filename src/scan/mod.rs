@@ -3,8 +3,11 @@
 //!
 //! A scan file names a scene, the axes (a scene key and its values each) and the results to
 //! take from every point's probes.csv and globals.csv. Each point runs in its own folder
-//! `point_NNNN/`; a `done` file marks it finished (never recomputed), a `failed` file keeps the
-//! error of a point that crashed (retried on the next run; the scan goes on meanwhile). For
+//! `point_NNNN/`, in its own `rupture run` process (a panic or an abort there takes only that
+//! point down); a `done` file marks it finished (never recomputed), a `failed` file keeps the
+//! error of a point that failed or crashed (retried on the next run; the scan goes on
+//! meanwhile), `point.log` what the process printed. `results.csv` is rewritten after every
+//! point. For
 //! clusters, `--emit-jobs` prints one `rupture run` command per point and `--collect` tabulates
 //! whatever the jobs left behind.
 
@@ -119,6 +122,27 @@ pub struct Scan {
     pub out: PathBuf,
     /// Per point, the `--set` overrides of its axis values (axis order).
     pub points: Vec<Vec<String>>,
+    /// The `rupture` executable each point runs in.
+    pub exe: PathBuf,
+}
+
+/// This program when it is `rupture`; else (a test or a tool linking the library) the
+/// `rupture` beside it or one folder up (cargo's layout), else `rupture` on the PATH.
+fn default_exe() -> PathBuf {
+    let me = std::env::current_exe().ok();
+    if let Some(me) = &me {
+        if me.file_stem().is_some_and(|s| s == "rupture") {
+            return me.clone();
+        }
+        let name = format!("rupture{}", std::env::consts::EXE_SUFFIX);
+        for dir in me.ancestors().skip(1).take(2) {
+            let candidate = dir.join(&name);
+            if candidate.is_file() {
+                return candidate;
+            }
+        }
+    }
+    PathBuf::from("rupture")
 }
 
 /// What became of one point.
@@ -182,6 +206,7 @@ impl Scan {
             scene_path,
             out,
             points,
+            exe: default_exe(),
         };
         // Every point must be a valid scene before anything runs.
         for (i, _) in scan.points.iter().enumerate() {
@@ -246,6 +271,7 @@ impl Scan {
         let threads = (rayon::current_num_threads() / self.file.parallel).max(1);
         let next = std::sync::atomic::AtomicUsize::new(0);
         let failed = std::sync::atomic::AtomicUsize::new(0);
+        let tabulating = std::sync::Mutex::new(());
         std::thread::scope(|s| {
             for _ in 0..self.file.parallel.min(todo.len()) {
                 s.spawn(|| {
@@ -259,6 +285,11 @@ impl Scan {
                                 &self.point_dir(i).join("failed"),
                                 format!("{e:#}").as_bytes(),
                             );
+                        }
+                        // The table so far, for a look while the scan runs (errors are
+                        // reported by the final collect).
+                        if let Ok(_one_at_a_time) = tabulating.lock() {
+                            let _ = self.collect();
                         }
                         if verbose {
                             match outcome {
@@ -279,21 +310,39 @@ impl Scan {
         Ok((todo.len(), failed.into_inner()))
     }
 
+    /// Runs point `i` in a child `rupture run` process; its error (or the signal that ended
+    /// it) is the point's failure.
     fn run_point(&self, i: usize, threads: usize) -> Result<f64> {
         let dir = self.point_dir(i);
-        std::fs::create_dir_all(&dir)?;
+        std::fs::create_dir_all(&dir).with_context(|| format!("{}", dir.display()))?;
         let _ = std::fs::remove_file(dir.join("failed"));
-        let sc = scene::load(&self.scene_path, &self.overrides(i))?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()?;
+        let mut cmd = std::process::Command::new(&self.exe);
+        cmd.arg("run")
+            .arg(&self.scene_path)
+            .arg("-q")
+            .arg("--out")
+            .arg(&dir);
+        for s in self.overrides(i) {
+            cmd.arg("--set").arg(s);
+        }
+        // A scene without run.threads takes its share of the cores from rayon's variable.
+        cmd.env("RAYON_NUM_THREADS", threads.to_string());
         let started = Instant::now();
-        pool.install(|| -> Result<()> {
-            let mut sim = scene::build(&sc, dir.clone());
-            sim.run()?;
-            Ok(())
-        })?;
+        let out = cmd
+            .output()
+            .with_context(|| format!("starting {}", self.exe.display()))?;
         let secs = started.elapsed().as_secs_f64();
+        let mut log = out.stdout.clone();
+        log.extend_from_slice(&out.stderr);
+        let _ = write_atomic(&dir.join("point.log"), &log);
+        if !out.status.success() {
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            let error: String = match stderr.find("error: ") {
+                Some(k) => stderr[k + "error: ".len()..].trim().to_string(),
+                None => stderr.trim().lines().last().unwrap_or("").to_string(),
+            };
+            bail!("{}", exit_reason(out.status, &error));
+        }
         write_atomic(
             &dir.join("done"),
             format!("{}\nwall_seconds = {secs}\n", self.overrides(i).join("\n")).as_bytes(),
@@ -530,6 +579,8 @@ impl Scan {
                             Some((numeric(&axes[0].values[a])?, y))
                         })
                         .filter(|p| p.1.is_finite())
+                        // −1 is the probes' "no failure yet": not a value to plot.
+                        .filter(|p| !(is_failure_column(name) && p.1 < 0.0))
                         .collect();
                     Series {
                         label: if label.is_empty() {
@@ -555,9 +606,9 @@ impl Scan {
             plot_png(
                 &self.out.join(format!("{file}.png")),
                 &PlotSpec {
-                    title: name.clone(),
-                    x_label: axes[0].key.clone(),
-                    y_label: name.clone(),
+                    title: format!("{} against {}", human_column(name), human_key(&axes[0].key)),
+                    x_label: human_key(&axes[0].key),
+                    y_label: human_column(name),
                     log_x: false,
                     log_y: false,
                     series,
@@ -567,6 +618,49 @@ impl Scan {
             )?;
         }
         Ok(())
+    }
+}
+
+/// Result columns whose −1 means "no failure" (the `rupture` probe's).
+fn is_failure_column(name: &str) -> bool {
+    name.contains("first_failure_time") || name.contains("failure_origin")
+}
+
+/// A scene key path as an axis label: its last key in words with the unit the key tables give,
+/// `material[0].sound_speed` → `sound speed [m/s]`.
+pub fn human_key(path: &str) -> String {
+    let last = path
+        .rsplit('.')
+        .find(|s| !s.chars().all(|c| c.is_ascii_digit()))
+        .unwrap_or(path);
+    let last = last.split('[').next().unwrap_or(last);
+    let unit = crate::scene::keys::sections()
+        .iter()
+        .flat_map(|s| s.keys.iter())
+        .find(|k| k.name == last)
+        .map(|k| k.unit)
+        .filter(|u| !u.is_empty() && *u != "–" && !u.contains(','));
+    let words = last.replace('_', " ");
+    match unit {
+        Some(u) => format!("{words} [{u}]"),
+        None => words,
+    }
+}
+
+/// A result column `COLUMN.REDUCE` as an axis label: `centre.z.max` → `centre.z, max [m]`
+/// where the probe column's suffix has a known unit.
+pub fn human_column(name: &str) -> String {
+    let (column, reduce) = name.rsplit_once('.').unwrap_or((name, ""));
+    let suffix = column.rsplit('.').next().unwrap_or(column);
+    let unit = crate::sim::columns::unit_of_suffix(suffix, reduce);
+    let text = if reduce.is_empty() {
+        column.to_string()
+    } else {
+        format!("{column}, {}", reduce.replace('_', " "))
+    };
+    match unit {
+        Some(u) => format!("{text} [{u}]"),
+        None => text,
     }
 }
 
@@ -585,5 +679,27 @@ fn shell_quote(s: &str) -> String {
         s.to_string()
     } else {
         format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+/// Why a point's process ended badly: its error message, or the signal that killed it.
+fn exit_reason(status: std::process::ExitStatus, error: &str) -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt as _;
+        if let Some(sig) = status.signal() {
+            let what = match sig {
+                6 => "aborted (SIGABRT: e.g. a failed memory allocation)",
+                9 => "killed (SIGKILL: e.g. by the out-of-memory killer)",
+                11 => "crashed (SIGSEGV)",
+                _ => "killed by a signal",
+            };
+            return format!("the point's process was {what}, signal {sig}; {error}");
+        }
+    }
+    if error.is_empty() {
+        format!("the point's process ended with {status}")
+    } else {
+        error.to_string()
     }
 }

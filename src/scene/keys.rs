@@ -844,7 +844,7 @@ const PART_SHELL: &[Key] = &[
         r#"array of tables [[part.support]]"#,
         r#"–"#,
         r#"none"#,
-        r#"nodes (a node set, below) and fix: "clamped", "simply_supported" (translations), "symmetry_x", "symmetry_y", "symmetry_z" (mirror plane normal to the axis: the normal translation and the rotations about the two in-plane axes fixed; on every node, symmetry_y keeps the motion in the x–z plane), or { velocity = [vx, vy, vz] } (m/s, translations prescribed, rotations free; the reaction's work is not in external_work); added to boundary (a degree of freedom fixed by either stays fixed)"#,
+        r#"nodes (a node set, below) and fix: "clamped", "simply_supported" (translations), "symmetry_x", "symmetry_y", "symmetry_z" (mirror plane normal to the axis: the normal translation and the rotations about the two in-plane axes fixed; on every node, symmetry_y keeps the motion in the x–z plane), a list of degrees of freedom in global axes fixed at rest, any of "ux", "uy", "uz", "rx", "ry", "rz" (["ux", "uz", "ry"] is a rigid diaphragm normal to y, ["rx", "ry", "rz"] a rotation-only support; an empty list is an error), { velocity = [vx, vy, vz] } (m/s, translations prescribed, rotations free), or histories by component: { velocity = { uz = .., rx = .. }, displacement = { ux = .. } } (m/s or rad/s for ux … rz; m for ux, uy, uz), each a constant or a table [[t, value], ...] (s; piecewise linear in increasing t, constant outside); components not named stay free, a component is prescribed once, a displacement is 0 at t = 0 (the mesh's position) and is met exactly at the end of every step; the reactions' work is not in external_work; contact moves a node's free translations only; added to boundary (a degree of freedom fixed by either stays fixed)"#,
     ),
     key(
         r#"load"#,
@@ -854,11 +854,25 @@ const PART_SHELL: &[Key] = &[
         r#"nodes (a node set) with force = [fx, fy, fz] (N) and/or moment = [mx, my, mz] (N·m): totals of fixed global direction shared equally by the set's nodes, from t = 0 (a step: use damping for a static answer); counted in external_work"#,
     ),
     key(
-        r#"support.nodes, load.nodes"#,
-        r#"{ box = { min = [..], max = [..] } }, { edge = "-x" } or { boundary = true }"#,
+        r#"support.nodes, load.nodes, surface_load.nodes, initial.nodes"#,
+        r#"{ box = { min = [..], max = [..] } }, { edge = "-x" }, { boundary = true } or { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } }"#,
         r#"m"#,
-        r#"required"#,
-        r#"exactly one: the nodes inside the box (initial positions, faces included), the boundary nodes on the mesh's smallest or largest x or y ("-x", "+x", "-y", "+y"; on a channel only "-z" and "+z", its end rings at the smallest and largest z, and x or y edges are refused), or every boundary node; a set that picks no node is an error"#,
+        r#"required (surface load, initial: every node if absent)"#,
+        r#"exactly one: the nodes inside the box (initial positions, faces included), the boundary nodes on the mesh's smallest or largest x or y ("-x", "+x", "-y", "+y"; on a channel only "-z" and "+z", its end rings at the smallest and largest z, and x or y edges are refused), every boundary node, or the nodes within distance (m, ≥ 0, default 0: on the plane, to 1e-9 of the mesh size) of the plane through point normal to normal (any non-zero length) — the selection for curved meshes; a set that picks no node is an error"#,
+    ),
+    key(
+        r#"surface_load"#,
+        r#"array of tables [[part.surface_load]]"#,
+        r#"–"#,
+        r#"none"#,
+        r#"a distributed load on the elements whose four corners are all in nodes (a node set; every element if absent; a set that holds no whole element is an error), exactly one of: traction = [tx, ty, tz] (Pa: force per unit initial area, fixed global direction, from t = 0; lumped once to the corners by ∫ N_a dA of the initial geometry, so graded and distorted meshes get the exact total and the consistent distribution; it stays on the nodes if an element erodes) or pressure = { value, history, ramp_time, table } (Pa, as the part's pressure: a follower load along the current normal e_ξ × e_η of the element's node order, lumped every step by ∫ N_a (x_ξ × x_η) dξ dη, which sums to zero on a closed surface; eroded elements carry none); counted in external_work"#,
+    ),
+    key(
+        r#"initial"#,
+        r#"array of tables [[part.initial]]"#,
+        r#"–"#,
+        r#"none"#,
+        r#"velocity = [vx, vy, vz] (m/s) and/or angular_velocity = [wx, wy, wz] (rad/s), global axes, at t = 0 on nodes (a node set; every node if absent); later tables override earlier ones on the nodes both select; degrees of freedom a support fixes stay at rest and prescribed ones follow their history"#,
     ),
     key(
         r#"pressure"#,

@@ -21,6 +21,9 @@ use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers}
 /// Safety factor on the element step (the LS-DYNA default TSSFAC).
 pub const STEP_SAFETY: f64 = 0.9;
 
+/// The area term of the lumped rotary inertia, m (h²/12 + f A) per corner.
+pub const ROTARY_AREA_FACTOR: f64 = 0.125;
+
 /// Stress resultants of the last force evaluation, per element: N (3), M (3), Q (2).
 type Resultants = [f64; 8];
 
@@ -51,6 +54,60 @@ pub enum Erosion {
     Fraction(f64),
     /// The element's own stable step fell below this [s].
     MinStep(f64),
+}
+
+/// At the 2 × 2 Gauss points of the bilinear quad `x` over [−1, 1]² (weights 1): the shape
+/// functions N_a and the area vector x_ξ × x_η.
+fn gauss_area_vectors(x: &[V3; 4]) -> [([f64; 4], V3); 4] {
+    const XI: [f64; 4] = [-1.0, 1.0, 1.0, -1.0];
+    const ETA: [f64; 4] = [-1.0, -1.0, 1.0, 1.0];
+    let g = 1.0 / 3f64.sqrt();
+    [(-g, -g), (g, -g), (g, g), (-g, g)].map(|(s, t)| {
+        let mut dxi = [0.0; 3];
+        let mut deta = [0.0; 3];
+        for c in 0..4 {
+            for a in 0..3 {
+                dxi[a] += 0.25 * XI[c] * (1.0 + t * ETA[c]) * x[c][a];
+                deta[a] += 0.25 * ETA[c] * (1.0 + s * XI[c]) * x[c][a];
+            }
+        }
+        let shape = std::array::from_fn(|c| 0.25 * (1.0 + s * XI[c]) * (1.0 + t * ETA[c]));
+        (shape, element::cross(dxi, deta))
+    })
+}
+
+/// Each corner's share ∫ N_a (x_ξ × x_η) dξ dη of the vector area of the bilinear quad `x`,
+/// exact by 2 × 2 Gauss points (the integrand is at most quadratic in ξ and in η): the
+/// consistent lumping of a pressure. On a closed surface the shares cancel.
+pub fn corner_vector_areas(x: &[V3; 4]) -> [V3; 4] {
+    let mut out = [[0.0; 3]; 4];
+    for (shape, n) in gauss_area_vectors(x) {
+        for c in 0..4 {
+            for a in 0..3 {
+                out[c][a] += shape[c] * n[a];
+            }
+        }
+    }
+    out
+}
+
+/// Each corner's share ∫ N_a |x_ξ × x_η| dξ dη of the quad's area (exact on flat quads): the
+/// consistent lumping of a uniform traction.
+pub fn corner_areas(x: &[V3; 4]) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    for (shape, n) in gauss_area_vectors(x) {
+        let j = dot(n, n).sqrt();
+        for c in 0..4 {
+            out[c] += shape[c] * j;
+        }
+    }
+    out
+}
+
+/// A follower pressure on a set of elements, lumped consistently every evaluation.
+struct SetPressure {
+    elements: Vec<u32>,
+    load: PressureLoad,
 }
 
 /// How a prescribed degree of freedom moves.
@@ -114,6 +171,8 @@ pub struct ShellPart {
     hg: Vec<Hourglass>,
     resultants: Vec<Resultants>,
     pressure: Option<PressureLoad>,
+    /// Follower pressures on element sets (`[[part.surface_load]]`).
+    set_pressures: Vec<SetPressure>,
     damping: f64,
     gravity: V3,
     time: f64,
@@ -209,8 +268,11 @@ impl ShellPart {
             area0.push(out.area);
             let m = spec.density * h * out.area / 4.0;
             // Scaled rotary inertia: the A/8 term keeps the transverse-shear rotation modes
-            // slower than the membrane modes, so they never set the step.
-            let j = m * (h * h / 12.0 + out.area / 8.0);
+            // slower than the membrane modes, so they never set the step (a quarter of it
+            // does not: measured unstable). It lowers the bending frequencies a mesh resolves
+            // by a share that falls as the element area: −2.7 % for a clamped plate's first
+            // mode at 8 × 8 against the unscaled inertia ρh³/12 (tests/suite/shell_obstacle.rs).
+            let j = m * (h * h / 12.0 + ROTARY_AREA_FACTOR * out.area);
             for &i in q {
                 mass[i as usize] += m;
                 inertia[i as usize] += j;
@@ -274,6 +336,7 @@ impl ShellPart {
             hg: vec![[0.0; 5]; ne],
             resultants: vec![[0.0; 8]; ne],
             pressure: spec.pressure,
+            set_pressures: Vec::new(),
             damping: spec.damping,
             gravity: spec.gravity,
             time: 0.0,
@@ -304,6 +367,21 @@ impl ShellPart {
             Points::Elastic(_) => {}
             Points::Plastic(_, s) => *s = vec![PointState::default(); np],
             Points::Damaged(_, s) => *s = vec![DamagedState::default(); np],
+        }
+        self
+    }
+
+    /// The part with rotary inertia m (h²/12 + f A) per element corner instead of the
+    /// default f = [`ROTARY_AREA_FACTOR`] (a smaller f shortens the rotational periods, which
+    /// must stay above the step's: for studies of the scaling's effect on frequencies).
+    pub fn with_rotary_area_factor(mut self, f: f64) -> Self {
+        let h = self.section.thickness;
+        self.inertia.iter_mut().for_each(|j| *j = 0.0);
+        for (q, &a) in self.quads.iter().zip(&self.area0) {
+            let m = self.density * h * a / 4.0;
+            for &i in q {
+                self.inertia[i as usize] += m * (h * h / 12.0 + f * a);
+            }
         }
         self
     }
@@ -376,6 +454,54 @@ impl ShellPart {
                 self.loads_last.push([0.0; 6]);
             }
         }
+    }
+
+    /// A follower pressure on `elements`, along their current normals (e_ξ × e_η of the
+    /// node order), lumped by [`corner_vector_areas`]; counted in `external_work`.
+    pub fn add_set_pressure(&mut self, elements: Vec<usize>, load: PressureLoad) {
+        let elements = elements.into_iter().map(|e| e as u32).collect();
+        self.set_pressures.push(SetPressure { elements, load });
+    }
+
+    /// A traction of fixed global direction [Pa, per unit initial area] on `elements`,
+    /// lumped to their nodes by [`corner_areas`] of the initial geometry.
+    pub fn add_traction(&mut self, elements: &[usize], traction: V3) {
+        for &e in elements {
+            let q = self.quads[e];
+            let shares = corner_areas(&q.map(|i| self.x0[i as usize]));
+            for (c, &i) in q.iter().enumerate() {
+                let f = traction.map(|t| t * shares[c]);
+                self.add_load(i as usize, [f[0], f[1], f[2], 0.0, 0.0, 0.0]);
+            }
+        }
+    }
+
+    /// Sum of the external nodal forces of the last evaluation (pressures, gravity,
+    /// loads and tractions).
+    pub fn external_force_total(&self) -> V3 {
+        let mut s = [0.0; 3];
+        for f in &self.f_ext {
+            for a in 0..3 {
+                s[a] += f[a];
+            }
+        }
+        for (_, l) in &self.loads {
+            for a in 0..3 {
+                s[a] += l[a];
+            }
+        }
+        s
+    }
+
+    /// Sum of the nodal forces and moments of fixed direction (loads and tractions).
+    pub fn load_total(&self) -> [f64; 6] {
+        let mut s = [0.0; 6];
+        for (_, l) in &self.loads {
+            for d in 0..6 {
+                s[d] += l[d];
+            }
+        }
+        s
     }
 
     /// Adds `load` to the nodal force and moment on `node` (see [`Self::set_load`]).
@@ -679,7 +805,7 @@ impl ShellPart {
         }
         let p = self.pressure_now();
         let (adj_start, adj, mass, g) = (&self.adj_start, &self.adj, &self.mass, self.gravity);
-        let (f_new, fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
+        let (mut f_new, mut fext_new): (Vec<[f64; 6]>, Vec<V3>) = (0..self.x.len())
             .into_par_iter()
             .map(|i| {
                 let mut f = [0.0; 6];
@@ -701,6 +827,22 @@ impl ShellPart {
                 (f, fe)
             })
             .unzip();
+        for sp in &self.set_pressures {
+            let p = sp.load.at(self.time);
+            for &e in &sp.elements {
+                if self.eroded[e as usize] {
+                    continue;
+                }
+                let q = self.quads[e as usize];
+                let shares = corner_vector_areas(&q.map(|i| self.x[i as usize]));
+                for (c, &i) in q.iter().enumerate() {
+                    for a in 0..3 {
+                        fext_new[i as usize][a] += p * shares[c][a];
+                        f_new[i as usize][a] += p * shares[c][a];
+                    }
+                }
+            }
+        }
         let fixed = &self.fixed;
         self.drill = (0..self.x.len())
             .into_par_iter()
@@ -722,7 +864,6 @@ impl ShellPart {
             ];
             dw += dot(df, self.v[i]) * dt;
         }
-        let mut f_new = f_new;
         for ((i, l), last) in self.loads.iter().zip(&mut self.loads_last) {
             let i = *i as usize;
             for a in 0..3 {
@@ -1141,10 +1282,9 @@ impl Part for ShellPart {
     fn memory_bytes(&self) -> usize {
         let nn = self.x.len();
         let ne = self.quads.len();
-        nn * (std::mem::size_of::<V3>() * 5 + 48 + 16 + 6 + 16)
-            + ne * (16 + 40 + 64)
+        nn * NODE_BYTES
+            + ne * QUAD_BYTES
             + self.stress.len() * 40
-            + ne * (8 + 1 + 8)
             + match &self.points {
                 Points::Elastic(_) => 0,
                 Points::Plastic(_, s) => s.len() * std::mem::size_of::<PointState>(),
@@ -1447,4 +1587,17 @@ impl Part for ShellPart {
         }
         Ok(())
     }
+}
+
+/// Bytes per node (positions, velocities, forces, masses, rotations, flags) and per quad
+/// (connectivity, element frame, step and erosion state) of a shell part.
+const NODE_BYTES: usize = std::mem::size_of::<V3>() * 5 + 48 + 16 + 6 + 16;
+const QUAD_BYTES: usize = 16 + 40 + 64 + 8 + 1 + 8;
+
+/// The state of a shell of `nodes` nodes, `quads` quads and `points` stress points (upper
+/// bound: every point with a damage state), as [`Part::memory_bytes`] counts it.
+pub fn state_bytes(nodes: f64, quads: f64, points: f64) -> f64 {
+    nodes * NODE_BYTES as f64
+        + quads * QUAD_BYTES as f64
+        + points * (40 + std::mem::size_of::<DamagedState>()) as f64
 }
