@@ -194,7 +194,7 @@ mod tests {
         pvd.write().unwrap();
         let text = fs::read_to_string(&path).unwrap();
         assert!(text.contains(
-            "<DataSet timestep=\"1e-7\" group=\"\" part=\"0\" file=\"frames/fluid_000001.vtp\"/>"
+            "<DataSet timestep=\"1e-7\" group=\"\" part=\"0\" name=\"fluid\" file=\"frames/fluid_000001.vtp\"/>"
         ));
         let loaded = PvdCollection::load(&path).unwrap();
         assert_eq!(loaded, pvd);

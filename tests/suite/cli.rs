@@ -90,7 +90,7 @@ fn run_a_few_steps(scene: &Path) {
         .unwrap_or_else(|e| panic!("{name}: {}: {e}", globals.display()));
     let mut lines = text.lines();
     assert!(
-        lines.next().is_some_and(|h| h.starts_with("time,")),
+        lines.next().is_some_and(|h| h.starts_with("time [s],")),
         "{name}: {text}"
     );
     let rows: Vec<&str> = lines.filter(|l| !l.trim().is_empty()).collect();
