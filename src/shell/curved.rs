@@ -191,7 +191,7 @@ mod tests {
             inner: 1.0,
             outer: 1.5,
             angle: RIGHT,
-            cells: [6, 2],
+            cells: [5, 4],
         }
         .mesh();
         for (m, centre) in [(&cyl, true), (&sph, false), (&ring, false)] {
