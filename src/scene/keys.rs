@@ -374,6 +374,13 @@ const RUN: &[Key] = &[
         r#"1e-6 × the initial step"#,
         r#"a step below this stops the run as collapsed; > 0"#,
     ),
+    key(
+        r#"max_memory"#,
+        r#"float"#,
+        r#"bytes"#,
+        r#"the memory available on the machine"#,
+        r#"the most memory the run may use; the scene is refused before anything is allocated when its estimate is above it; > 0"#,
+    ),
 ];
 
 const SPH: &[Key] = &[
