@@ -571,9 +571,6 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// Largest number of Gauss points through a shell's thickness.
-pub const SHELL_LAYERS_MAX: usize = 10;
-
 fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<(), SceneError> {
     if s.run.dimension != 3 {
         return Err(src.error(p, "a shell part needs a 3-D scene", "set run.dimension = 3"));
@@ -632,12 +629,8 @@ fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<()
     // Node sets are checked on the mesh itself: its size first.
     super::budget::guard_part(src, s, &super::budget::shell_demand(s, p, sh))?;
     shell_node_sets(src, s, p, sh)?;
-    if !(1..=SHELL_LAYERS_MAX).contains(&sh.layers) {
-        return Err(src.error(
-            &p.key("layers"),
-            format!("layers = {}", sh.layers),
-            format!("use 1 to {SHELL_LAYERS_MAX} through-thickness points (5 is usual)"),
-        ));
+    if let Err((what, fix)) = crate::shell::element::check_layers(sh.layers) {
+        return Err(src.error(&p.key("layers"), what, fix));
     }
     nonneg(
         src,

@@ -48,6 +48,22 @@ fn normalised(a: V3) -> V3 {
     [a[0] / n, a[1] / n, a[2] / n]
 }
 
+/// Largest number of Gauss points through a shell's thickness (the elements keep a column's
+/// point states on the stack).
+pub const LAYERS_MAX: usize = 10;
+
+/// Whether a section of `layers` through-thickness points can be built: `Err((what, fix))`
+/// for the scene's message where not.
+pub fn check_layers(layers: usize) -> Result<(), (String, String)> {
+    if (1..=LAYERS_MAX).contains(&layers) {
+        return Ok(());
+    }
+    Err((
+        format!("layers = {layers}"),
+        format!("use 1 to {LAYERS_MAX} through-thickness points (5 is usual)"),
+    ))
+}
+
 /// Shear correction factor of a homogeneous Mindlin section.
 pub const SHEAR_CORRECTION: f64 = 5.0 / 6.0;
 
@@ -148,7 +164,7 @@ pub fn update(
     hg: &mut Hourglass,
 ) -> ElementOut {
     let mut h = sec.thickness;
-    let mut none = [(); crate::scene::validate::SHELL_LAYERS_MAX];
+    let mut none = [(); LAYERS_MAX];
     let n = stress.len();
     update_with(
         sec,

@@ -151,6 +151,10 @@ pub struct ShellPart {
     /// Per node, the drilling axis removed from its angular velocity ([`drill`]), from the
     /// last evaluation.
     drill: Vec<Option<V3>>,
+    /// The 2×2 quad's nodal fibres ([`drill::fibre`]) and the (normal, area) of the facets they
+    /// are made of, from the current positions; empty for the one-point quad.
+    fibres: Vec<V3>,
+    facets: Vec<(V3, f64)>,
     /// CSR node → (element, corner).
     adj_start: Vec<usize>,
     adj: Vec<(u32, u8)>,
@@ -322,6 +326,8 @@ impl ShellPart {
             inertia,
             fixed,
             drill: vec![None; nn],
+            fibres: Vec::new(),
+            facets: Vec::new(),
             adj_start,
             adj,
             stress: vec![[0.0; 5]; np],
@@ -778,12 +784,16 @@ impl ShellPart {
             points,
             l_min,
         };
+        if self.formulation == Formulation::Quad4 {
+            self.update_fibres();
+        }
         let mut k = Kernel {
             sec: &self.section,
             quads: &self.quads,
             x: &self.x,
             v: &self.v,
             w: &self.w,
+            fibres: &self.fibres,
             dt,
             stress: &mut self.stress,
             hg: &mut self.hg,
@@ -892,6 +902,33 @@ impl ShellPart {
         if lmin.is_finite() {
             self.min_length = lmin;
         }
+    }
+
+    /// The nodal fibres of the current surface, for the 2×2 quad.
+    fn update_fibres(&mut self) {
+        let (x, eroded) = (&self.x, &self.eroded);
+        self.quads
+            .par_iter()
+            .zip(eroded.par_iter())
+            .map(|(q, &gone)| {
+                if gone {
+                    ([0.0; 3], 0.0)
+                } else {
+                    drill::facet(&q.map(|i| x[i as usize]))
+                }
+            })
+            .collect_into_vec(&mut self.facets);
+        let (adj_start, adj, facets, fixed) =
+            (&self.adj_start, &self.adj, &self.facets, &self.fixed);
+        (0..self.x.len())
+            .into_par_iter()
+            .map(|i| {
+                let around = adj[adj_start[i]..adj_start[i + 1]]
+                    .iter()
+                    .map(|&(e, _)| facets[e as usize]);
+                drill::fibre(around, fixed[i])
+            })
+            .collect_into_vec(&mut self.fibres);
     }
 
     /// Keeps the angular velocity of every node on a smooth part of the surface tangent to it.
@@ -1137,6 +1174,8 @@ struct Kernel<'a> {
     x: &'a [V3],
     v: &'a [V3],
     w: &'a [V3],
+    /// Nodal fibres (empty for the one-point quad, which takes its own).
+    fibres: &'a [V3],
     dt: f64,
     stress: &'a mut [PointStress],
     hg: &'a mut [Hourglass],
@@ -1174,12 +1213,20 @@ impl Kernel<'_> {
         states: &mut [M::State],
     ) -> Vec<ElementOut> {
         match formulation {
-            Formulation::BelytschkoTsay => self.sweep(model, states, element::update_with::<M>),
-            Formulation::Quad4 => {
-                self.sweep(model, states, |sec, model, x, v, w, dt, h, s, st, _hg| {
-                    quad4::update_with(sec, model, x, v, w, dt, h, s, st)
-                })
-            }
+            Formulation::BelytschkoTsay => self.sweep(
+                model,
+                states,
+                |sec, model, x, v, w, _fibres, dt, h, s, st, hg| {
+                    element::update_with(sec, model, x, v, w, dt, h, s, st, hg)
+                },
+            ),
+            Formulation::Quad4 => self.sweep(
+                model,
+                states,
+                |sec, model, x, v, w, fibres, dt, h, s, st, _hg| {
+                    quad4::update_with(sec, model, x, v, w, fibres, dt, h, s, st)
+                },
+            ),
         }
     }
 
@@ -1196,6 +1243,7 @@ impl Kernel<'_> {
                 &[V3; 4],
                 &[V3; 4],
                 &[V3; 4],
+                &[V3; 4],
                 f64,
                 &mut f64,
                 &mut [PointStress],
@@ -1206,6 +1254,7 @@ impl Kernel<'_> {
     {
         let points = self.points;
         let (sec, x, v, w, dt, rule) = (self.sec, self.x, self.v, self.w, self.dt, self.rule);
+        let fibres = self.fibres;
         self.quads
             .par_iter()
             .zip(self.stress.par_chunks_mut(points))
@@ -1218,12 +1267,18 @@ impl Kernel<'_> {
                     return removed();
                 }
                 let idx = q.map(|i| i as usize);
+                let fib = if fibres.is_empty() {
+                    [[0.0; 3]; 4]
+                } else {
+                    idx.map(|i| fibres[i])
+                };
                 let mut o = update(
                     sec,
                     model,
                     &idx.map(|i| x[i]),
                     &idx.map(|i| v[i]),
                     &idx.map(|i| w[i]),
+                    &fib,
                     dt,
                     h,
                     s,

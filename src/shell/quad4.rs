@@ -10,11 +10,25 @@
 //! virtual power of the resultants at the Gauss points. The element is taken flat (its
 //! projection on the co-rotational plane); on a warped element the membrane rates are those of
 //! the fibres' feet on that plane (as the one-point element's hourglass rates), so that a rigid
-//! rotation strains nothing. The drilling terms of the one-point element's warping correction
-//! are not used: the nodes' drilling rotations are removed on smooth surfaces
-//! ([`super::drill`]).
+//! rotation strains nothing.
+//!
+//! Nodal fibres: the fibre at node I is the unit normal n_I of the smooth surface there (the
+//! mean of its facets' normals, [`super::drill::fibre`]), not the facet's e3. With
+//! n_I = e3 − t_x e1 − t_y e2 the fibre rate θ × n_I has the in-plane components
+//! β_x = θ̂_y + t_y ϑ, β_y = −θ̂_x − t_x ϑ, ϑ = θ̂_z − Ω the nodal rotation about e3 relative to
+//! the element's spin (the warping correction of Belytschko, Wong & Chiang 1992, with the
+//! tilts of the nodal normals). Curvature and tied shear take β. Two failures it removes: on a
+//! warped quad (the twisted beam) the tilt of the true surface makes the drilling rotations
+//! bend it, which a flat fibre leaves free (35–40 % too flexible); on a doubly curved mesh of
+//! flat facets (the pinched hemisphere) the drilling rule keeps a node's rotation normal to
+//! the nodal normal, and with the facet's e3 as its fibre a rigid rotation then has a shear
+//! strain at the tying points of the order of the facet angle, which locks inextensional
+//! bending (0.12 of the answer at 16 × 16). With ω normal to n_I the fibre rate is that of a
+//! rigid rotation exactly. On a flat mesh t = 0 and the element is unchanged.
 
-use super::element::{ElementOut, PointStress, SHEAR_CORRECTION, Section, V3, cross, dot, sub};
+use super::element::{
+    ElementOut, LAYERS_MAX, PointStress, SHEAR_CORRECTION, Section, V3, cross, dot, sub,
+};
 use super::point::{ElasticPoint, PointModel};
 
 /// In-plane Gauss points per element.
@@ -55,6 +69,39 @@ fn normalised(a: V3) -> V3 {
     [a[0] / n, a[1] / n, a[2] / n]
 }
 
+/// The tilts t_I of the nodal fibres in the element frame, n_I ∝ e3 − t_x e1 − t_y e2: from
+/// the given fibre, or for a zero one from the element's bilinear surface ẑ = z_γ ξη (its
+/// diagonals are normal to e3), t = ∇ẑ at the node through the centroid Jacobian.
+fn fibre_tilts(
+    fibres: &[V3; 4],
+    e1: V3,
+    e2: V3,
+    e3: V3,
+    xl: &[f64; 4],
+    yl: &[f64; 4],
+    zl: &[f64; 4],
+) -> [[f64; 2]; 4] {
+    let zg = 0.25 * (zl[0] - zl[1] + zl[2] - zl[3]);
+    let (mut xx, mut yx, mut xe, mut ye) = (0.0, 0.0, 0.0, 0.0);
+    for i in 0..4 {
+        xx += 0.25 * XI[i] * xl[i];
+        yx += 0.25 * XI[i] * yl[i];
+        xe += 0.25 * ETA[i] * xl[i];
+        ye += 0.25 * ETA[i] * yl[i];
+    }
+    let det = xx * ye - yx * xe;
+    std::array::from_fn(|i| {
+        let n = fibres[i];
+        let nz = dot(n, e3);
+        if nz.abs() > 0.5 {
+            [-dot(n, e1) / nz, -dot(n, e2) / nz]
+        } else {
+            let (zx, ze) = (zg * ETA[i], zg * XI[i]);
+            [(ye * zx - yx * ze) / det, (xx * ze - xe * zx) / det]
+        }
+    })
+}
+
 /// An elastic element (no history), as [`super::element::update`]: `stress` holds the
 /// 4 × layers points, in-plane point major.
 pub fn update(
@@ -65,8 +112,22 @@ pub fn update(
     dt: f64,
     stress: &mut [PointStress],
 ) -> ElementOut {
+    update_on(sec, &[[0.0; 3]; 4], x, v, w, dt, stress)
+}
+
+/// [`update`] with the nodal fibres of the surface (unit normals, zero for none: see
+/// [`update_with`]).
+pub fn update_on(
+    sec: &Section,
+    fibres: &[V3; 4],
+    x: &[V3; 4],
+    v: &[V3; 4],
+    w: &[V3; 4],
+    dt: f64,
+    stress: &mut [PointStress],
+) -> ElementOut {
     let mut h = sec.thickness;
-    let mut none = [(); IN_PLANE * crate::scene::validate::SHELL_LAYERS_MAX];
+    let mut none = [(); IN_PLANE * LAYERS_MAX];
     let n = stress.len();
     update_with(
         sec,
@@ -74,6 +135,7 @@ pub fn update(
         x,
         v,
         w,
+        fibres,
         dt,
         &mut h,
         stress,
@@ -83,7 +145,9 @@ pub fn update(
 
 /// Advances one element by `dt` (as [`super::element::update_with`], without hourglass
 /// state): `stress` and `states` hold the points of in-plane point g and layer k at
-/// g · layers + k.
+/// g · layers + k. `fibres` are the unit normals of the surface at the nodes
+/// ([`super::drill::fibre`]); a zero fibre takes the normal of the element's own bilinear
+/// surface there.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn update_with<M: PointModel>(
@@ -92,6 +156,7 @@ pub fn update_with<M: PointModel>(
     x: &[V3; 4],
     v: &[V3; 4],
     w: &[V3; 4],
+    fibres: &[V3; 4],
     dt: f64,
     thickness: &mut f64,
     stress: &mut [PointStress],
@@ -109,6 +174,7 @@ pub fn update_with<M: PointModel>(
     let mut zl = [0.0; 4];
     let mut vl = [[0.0; 3]; 4];
     let mut beta = [[0.0; 2]; 4];
+    let mut spin_z = [0.0; 4];
     for i in 0..4 {
         let r = sub(x[i], c);
         xl[i] = dot(r, e1);
@@ -116,23 +182,13 @@ pub fn update_with<M: PointModel>(
         zl[i] = dot(r, e3);
         vl[i] = [dot(v[i], e1), dot(v[i], e2), dot(v[i], e3)];
         beta[i] = [dot(w[i], e2), -dot(w[i], e1)];
+        spin_z[i] = dot(w[i], e3);
     }
     // Membrane rates of the fibres' feet on the flat projection, v̂ − ẑ β: a warped element's
     // rigid rotation about an in-plane axis moves its nodes in plane by ẑ_I ω (the hourglass
     // pattern, which the 2×2 rule does not ignore), and this removes it.
     let vm: [[f64; 2]; 4] =
         std::array::from_fn(|i| [vl[i][0] - zl[i] * beta[i][0], vl[i][1] - zl[i] * beta[i][1]]);
-
-    // Covariant transverse shear tied at the edge midpoints: γ_ξ on A (η = −1, nodes 0→1)
-    // and C (η = 1, 3→2), γ_η on D (ξ = −1, 0→3) and B (ξ = 1, 1→2); on an edge i→j,
-    // γ = (w_j − w_i)/2 + (β_i + β_j)·(x_j − x_i)/4.
-    const EDGES: [(usize, usize); 4] = [(0, 1), (3, 2), (0, 3), (1, 2)];
-    let tied: [f64; 4] = EDGES.map(|(i, j)| {
-        0.5 * (vl[j][2] - vl[i][2])
-            + 0.25
-                * ((beta[i][0] + beta[j][0]) * (xl[j] - xl[i])
-                    + (beta[i][1] + beta[j][1]) * (yl[j] - yl[i]))
-    });
 
     // In-plane shear from the centre (selective reduced integration): the bilinear field
     // of in-plane bending, u_x ∝ xy, has a shear strain ∝ x that the 2×2 points would see
@@ -153,13 +209,38 @@ pub fn update_with<M: PointModel>(
     ];
     let shear_xy: f64 = (0..4).map(|i| byc[i] * vm[i][0] + bxc[i] * vm[i][1]).sum();
 
+    // Fibre rates of the tilted nodal fibres n_I = e3 − t_x e1 − t_y e2 (module notes):
+    // β += (t_y, −t_x) ϑ with ϑ the nodal rotation about e3 relative to the element's spin
+    // Ω (of the feet, so that it is exact for a rigid rotation of a warped element).
+    let tilt = fibre_tilts(fibres, e1, e2, e3, &xl, &yl, &zl);
+    let spin = 0.5
+        * (0..4)
+            .map(|i| bxc[i] * vm[i][1] - byc[i] * vm[i][0])
+            .sum::<f64>();
+    for i in 0..4 {
+        let drill = spin_z[i] - spin;
+        beta[i][0] += tilt[i][1] * drill;
+        beta[i][1] -= tilt[i][0] * drill;
+    }
+
+    // Covariant transverse shear tied at the edge midpoints: γ_ξ on A (η = −1, nodes 0→1)
+    // and C (η = 1, 3→2), γ_η on D (ξ = −1, 0→3) and B (ξ = 1, 1→2); on an edge i→j,
+    // γ = (w_j − w_i)/2 + (β_i + β_j)·(x_j − x_i)/4.
+    const EDGES: [(usize, usize); 4] = [(0, 1), (3, 2), (0, 3), (1, 2)];
+    let tied: [f64; 4] = EDGES.map(|(i, j)| {
+        0.5 * (vl[j][2] - vl[i][2])
+            + 0.25
+                * ((beta[i][0] + beta[j][0]) * (xl[j] - xl[i])
+                    + (beta[i][1] + beta[j][1]) * (yl[j] - yl[i]))
+    });
+
     let layers = sec.points.len();
     let h = *thickness;
     let half = 0.5 * h;
     let el = model.elastic();
     let ks = SHEAR_CORRECTION * el.shear_modulus();
     let g = 1.0 / 3f64.sqrt();
-    let mut fl = [[0.0; 5]; 4];
+    let mut fl = [[0.0; 6]; 4];
     let mut tie_force = [0.0; 4];
     let (mut n_sum, mut m_sum, mut q_sum) = ([0.0; 3], [0.0; 3], [0.0; 2]);
     let (mut d_int, mut d_pl, mut dzz) = (0.0, 0.0, 0.0);
@@ -267,6 +348,19 @@ pub fn update_with<M: PointModel>(
             fl[k][3] -= dy;
         }
     }
+    // Virtual power of the fibre tilts: with P_x = ∂P/∂β_x (fl[4]) and P_y = ∂P/∂β_y (−fl[3]),
+    // the moment about e3 is P_x t_y − P_y t_x, and its sum S, through −Ω, acts on the feet's
+    // in-plane rates.
+    let mut s_drill = 0.0;
+    for i in 0..4 {
+        let d = fl[i][4] * tilt[i][1] + fl[i][3] * tilt[i][0];
+        fl[i][5] += d;
+        s_drill += d;
+    }
+    for i in 0..4 {
+        fl[i][0] += 0.5 * s_drill * byc[i];
+        fl[i][1] -= 0.5 * s_drill * bxc[i];
+    }
     // The feet's rates carry the membrane forces to the rotations: ∂v̂_x/∂θ̂_y = −ẑ,
     // ∂v̂_y/∂θ̂_x = ẑ.
     for i in 0..4 {
@@ -283,7 +377,7 @@ pub fn update_with<M: PointModel>(
     for i in 0..4 {
         for a in 0..3 {
             force[i][a] = fl[i][0] * e1[a] + fl[i][1] * e2[a] + fl[i][2] * e3[a];
-            force[i][3 + a] = fl[i][3] * e1[a] + fl[i][4] * e2[a];
+            force[i][3 + a] = fl[i][3] * e1[a] + fl[i][4] * e2[a] + fl[i][5] * e3[a];
         }
     }
     let side = (0..4)

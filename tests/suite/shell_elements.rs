@@ -267,6 +267,75 @@ fn warped_element_rigid_rotation_gives_no_force() {
     assert!(bent > 1e-6 * scale, "{bent:e}");
 }
 
+/// The 2×2 quad's fibre rates are exact for rigid motions. A warped element (as above) turned
+/// rigidly, every node's angular velocity the body's: no force, with the fibres of its own
+/// bilinear surface (zero fibres given) or with any nodal fibres. A flat facet of a curved
+/// surface whose nodal fibres are tilted by 10° (as on a coarse sphere) turned rigidly with
+/// each node's rotation about its fibre removed (the part's drilling rule): no force either,
+/// since the fibre rate ω × n does not see that component. Forces at round-off, 1e-9 of
+/// E h L |ω| dt. The same facet with the rotation about its own normal alone at two nodes
+/// (which bends the surface the tilted fibres describe) is strained.
+#[test]
+fn quad4_rigid_rotation_gives_no_force_with_nodal_fibres() {
+    use rupture::shell::quad4;
+    let el = Elastic::new(200e9, 0.3).unwrap();
+    let sec = Section::new(0.01, 5, el, 0.0);
+    let zg = 0.005;
+    let warped: [V3; 4] = [
+        [0.0, 0.0, zg],
+        [0.1, 0.01, -zg],
+        [0.11, 0.1, zg],
+        [-0.01, 0.09, -zg],
+    ];
+    let flat = warped.map(|p| [p[0], p[1], 0.0]);
+    let t = 10f64.to_radians();
+    let tilted: [V3; 4] = [
+        [-t.sin(), -t.sin(), 1.0],
+        [t.sin(), -t.sin(), 1.0],
+        [t.sin(), t.sin(), 1.0],
+        [-t.sin(), t.sin(), 1.0],
+    ]
+    .map(|n| n.map(|c| c / element::dot(n, n).sqrt()));
+    let omega = [2.0, -1.0, 3.0];
+    let c = [0.05, 0.05, 0.0];
+    let dt = 1e-5;
+    let scale = 200e9 * 0.01 * 0.1 * 3.7 * dt;
+    let worst = |x: &[V3; 4], fibres: &[V3; 4], w: &[V3; 4], v: &[V3; 4]| {
+        let mut stress = vec![[0.0; 5]; 20];
+        quad4::update_on(&sec, fibres, x, v, w, dt, &mut stress)
+            .force
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, f| m.max(f.abs()))
+    };
+    let rigid = |x: &[V3; 4]| x.map(|p| element::cross(omega, element::sub(p, c)));
+    let drilled = tilted.map(|n| {
+        let s = element::dot(omega, n);
+        [0, 1, 2].map(|k| omega[k] - s * n[k])
+    });
+    let cases = [
+        (
+            "warped, own surface",
+            worst(&warped, &[[0.0; 3]; 4], &[omega; 4], &rigid(&warped)),
+        ),
+        (
+            "warped, tilted fibres",
+            worst(&warped, &tilted, &[omega; 4], &rigid(&warped)),
+        ),
+        (
+            "flat, tilted fibres, drill removed",
+            worst(&flat, &tilted, &drilled, &rigid(&flat)),
+        ),
+    ];
+    eprintln!("quad4 rigid rotation: {cases:?} of {scale:.3e}");
+    for (what, f) in cases {
+        assert!(f < 1e-9 * scale, "{what}: {f:e}");
+    }
+    let spin = [[0.0, 0.0, 1.0], [0.0; 3], [0.0, 0.0, 1.0], [0.0; 3]];
+    let bent = worst(&flat, &tilted, &spin, &[[0.0; 3]; 4]);
+    assert!(bent > 1e-6 * scale, "{bent:e}");
+}
+
 // ---------------------------------------------------------------------------------------------
 // The 2×2 quad (element = "quad4") in scenes.
 //

@@ -33,10 +33,12 @@ fn name(f: Formulation) -> &'static str {
     }
 }
 
-/// One element's forces for nodal rates (v, w) over dt = 1 from zero stress.
+/// One element's forces for nodal rates (v, w) over dt = 1 from zero stress, the 2×2 quad
+/// with the nodal `fibres`.
 fn element_forces(
     f: Formulation,
     sec: &Section,
+    fibres: &[V3; 4],
     x: &[V3; 4],
     v: &[V3; 4],
     w: &[V3; 4],
@@ -48,7 +50,7 @@ fn element_forces(
         }
         Formulation::Quad4 => {
             let mut s = vec![[0.0; 5]; quad4::IN_PLANE * sec.points.len()];
-            quad4::update(sec, x, v, w, 1.0, &mut s)
+            quad4::update_on(sec, fibres, x, v, w, 1.0, &mut s)
         }
     }
 }
@@ -66,19 +68,40 @@ impl Band {
     }
 }
 
-/// The linear problem of a mesh: stiffness, loads, fixed degrees of freedom (6 per node).
+/// The linear problem of a mesh: loads and fixed degrees of freedom (6 per node); the
+/// stiffness is assembled by [`Statics::solve`], once the supports (which the 2×2 quad's
+/// fibres on symmetry planes depend on) are known.
 struct Statics {
-    k: Band,
+    form: Formulation,
+    sec: Section,
+    mesh: Mesh,
     f: Vec<f64>,
     fixed: Vec<bool>,
-    /// (normal, area) of every element's quads around each node.
-    around: Vec<Vec<(V3, f64)>>,
     /// Whether the part's drilling rule ([`drill`]) holds (the elements as they run).
     drill: bool,
+    /// Whether the 2×2 quad takes the part's nodal fibres ([`drill::fibre`]), as it runs, or
+    /// each element its own facet's normal.
+    fibres: bool,
 }
 
 impl Statics {
     fn new(f: Formulation, sec: &Section, mesh: &Mesh) -> Statics {
+        let n = 6 * mesh.nodes.len();
+        Statics {
+            form: f,
+            sec: sec.clone(),
+            mesh: mesh.clone(),
+            f: vec![0.0; n],
+            fixed: vec![false; n],
+            drill: true,
+            fibres: true,
+        }
+    }
+
+    /// K by probing every element with unit rates, and the (normal, area) of the elements
+    /// around each node.
+    fn assemble(&self) -> (Band, Vec<Vec<(V3, f64)>>) {
+        let (f, sec, mesh) = (self.form, &self.sec, &self.mesh);
         let n = 6 * mesh.nodes.len();
         let b = mesh
             .quads
@@ -96,11 +119,24 @@ impl Statics {
         };
         let mut around = vec![Vec::new(); mesh.nodes.len()];
         for q in &mesh.quads {
-            let x = q.map(|i| mesh.nodes[i as usize]);
-            let o = element_forces(f, sec, &x, &[[0.0; 3]; 4], &[[0.0; 3]; 4]);
+            let facet = drill::facet(&q.map(|i| mesh.nodes[i as usize]));
             for &i in q {
-                around[i as usize].push((o.normal, o.area));
+                around[i as usize].push(facet);
             }
+        }
+        let fibres: Vec<V3> = (0..mesh.nodes.len())
+            .map(|i| {
+                let fixed = std::array::from_fn(|d| self.fixed[6 * i + d]);
+                if self.fibres {
+                    drill::fibre(around[i].iter().copied(), fixed)
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect();
+        for q in &mesh.quads {
+            let x = q.map(|i| mesh.nodes[i as usize]);
+            let fib = q.map(|i| fibres[i as usize]);
             for j in 0..24 {
                 let (mut v, mut w) = ([[0.0; 3]; 4], [[0.0; 3]; 4]);
                 if j % 6 < 3 {
@@ -108,7 +144,7 @@ impl Statics {
                 } else {
                     w[j / 6][j % 6 - 3] = 1.0;
                 }
-                let out = element_forces(f, sec, &x, &v, &w);
+                let out = element_forces(f, sec, &fib, &x, &v, &w);
                 let col = 6 * q[j / 6] as usize + j % 6;
                 for (a, fa) in out.force.iter().enumerate() {
                     for (d, fd) in fa.iter().enumerate() {
@@ -117,13 +153,7 @@ impl Statics {
                 }
             }
         }
-        Statics {
-            k,
-            f: vec![0.0; n],
-            fixed: vec![false; n],
-            around,
-            drill: true,
-        }
+        (k, around)
     }
 
     fn fix(&mut self, node: usize, dofs: &[usize]) {
@@ -144,61 +174,60 @@ impl Statics {
     /// off, the drilling rotations of coplanar elements) is held, as the automatic
     /// single-point constraints of implicit codes do.
     fn solve(mut self) -> Vec<f64> {
-        let (n, b) = (self.k.n, self.k.b);
+        let (mut k, around) = self.assemble();
+        let (n, b) = (k.n, k.b);
         if self.drill {
             // The part keeps the nodal rotation normal to the drilling axis; here a penalty
             // 1e6 times the node's largest rotational stiffness holds ω·a = 0 to 1e-6.
-            for i in 0..self.around.len() {
+            for i in 0..around.len() {
                 let r = 6 * i + 3;
                 let fixed = [self.fixed[r], self.fixed[r + 1], self.fixed[r + 2]];
-                let Some(a) = drill::axis(self.around[i].iter().copied(), fixed) else {
+                let Some(a) = drill::axis(around[i].iter().copied(), fixed) else {
                     continue;
                 };
-                let kr = (0..3)
-                    .map(|d| self.k.at(r + d, r + d).abs())
-                    .fold(0.0, f64::max);
+                let kr = (0..3).map(|d| k.at(r + d, r + d).abs()).fold(0.0, f64::max);
                 for c in 0..3 {
                     for d in 0..3 {
-                        *self.k.at(r + c, r + d) += 1e6 * kr * a[c] * a[d];
+                        *k.at(r + c, r + d) += 1e6 * kr * a[c] * a[d];
                     }
                 }
             }
         }
-        let scale = (0..n).map(|r| self.k.at(r, r).abs()).fold(0.0, f64::max);
+        let scale = (0..n).map(|r| k.at(r, r).abs()).fold(0.0, f64::max);
         for r in 0..n {
-            if self.k.at(r, r).abs() <= 1e-14 * scale {
+            if k.at(r, r).abs() <= 1e-14 * scale {
                 self.fixed[r] = true;
             }
         }
         for r in 0..n {
             if self.fixed[r] {
                 for c in r.saturating_sub(b)..(r + b + 1).min(n) {
-                    *self.k.at(r, c) = 0.0;
-                    *self.k.at(c, r) = 0.0;
+                    *k.at(r, c) = 0.0;
+                    *k.at(c, r) = 0.0;
                 }
-                *self.k.at(r, r) = 1.0;
+                *k.at(r, r) = 1.0;
                 self.f[r] = 0.0;
             }
         }
         let w = 2 * b + 1;
-        let diag: Vec<f64> = (0..n).map(|r| self.k.a[r * w + b]).collect();
+        let diag: Vec<f64> = (0..n).map(|r| k.a[r * w + b]).collect();
         for p in 0..n {
-            let piv = self.k.a[p * w + b];
+            let piv = k.a[p * w + b];
             if piv <= 1e-9 * diag[p] {
                 for c in p..(p + b + 1).min(n) {
-                    self.k.a[p * w + c + b - p] = 0.0;
+                    k.a[p * w + c + b - p] = 0.0;
                 }
-                self.k.a[p * w + b] = 1.0;
+                k.a[p * w + b] = 1.0;
                 self.f[p] = 0.0;
             }
-            let piv = self.k.a[p * w + b];
+            let piv = k.a[p * w + b];
             for r in p + 1..(p + b + 1).min(n) {
-                let s = self.k.a[r * w + p + b - r] / piv;
+                let s = k.a[r * w + p + b - r] / piv;
                 if s == 0.0 {
                     continue;
                 }
                 for c in p..(p + b + 1).min(n) {
-                    self.k.a[r * w + c + b - r] -= s * self.k.a[p * w + c + b - p];
+                    k.a[r * w + c + b - r] -= s * k.a[p * w + c + b - p];
                 }
                 self.f[r] -= s * self.f[p];
             }
@@ -207,9 +236,9 @@ impl Statics {
         for r in (0..n).rev() {
             let mut s = self.f[r];
             for c in r + 1..(r + b + 1).min(n) {
-                s -= self.k.a[r * w + c + b - r] * u[c];
+                s -= k.a[r * w + c + b - r] * u[c];
             }
-            u[r] = s / self.k.a[r * w + b];
+            u[r] = s / k.a[r * w + b];
         }
         u
     }
@@ -340,6 +369,12 @@ fn pinched_cylinder(f: Formulation, n: usize) -> f64 {
 // solution; 0.0924 is the lower value of later studies) along the load.
 
 fn pinched_hemisphere(f: Formulation, n: usize) -> f64 {
+    pinched_hemisphere_with(f, n, true)
+}
+
+/// The hemisphere, the 2×2 quad with the part's nodal fibres or (`fibres` false) each
+/// element with its own facet's normal.
+fn pinched_hemisphere_with(f: Formulation, n: usize, fibres: bool) -> f64 {
     let mesh = SphereZone {
         radius: 10.0,
         top: 72f64.to_radians(),
@@ -348,6 +383,7 @@ fn pinched_hemisphere(f: Formulation, n: usize) -> f64 {
     }
     .mesh();
     let mut st = Statics::new(f, &section(0.04, 6.825e7, 0.3), &mesh);
+    st.fibres = fibres;
     for i in 0..mesh.nodes.len() {
         let p = mesh.nodes[i];
         if p[0].abs() < 1e-9 {
@@ -605,8 +641,9 @@ fn monotone(r: &[f64]) -> bool {
 }
 
 /// Scordelis–Lo roof, 4, 8, 16 (and 32) elements a side of the quarter. One-point quad: 1.200,
-/// 1.049, 1.014, 1.006 (within 5 % from 8 × 8); 2 × 2 quad: 1.039, 1.006, 1.002 (within 2 % from
-/// 8 × 8); both converge monotonically from above. Without the drilling rule (nodal rotations
+/// 1.049, 1.014, 1.006 (within 5 % from 8 × 8); 2 × 2 quad: 1.045, 1.005, 0.998 (within 2 % from
+/// 8 × 8; 1.039, 1.006, 1.002 with each element's own facet normal as its fibres); the error
+/// falls monotonically for both. Without the drilling rule (nodal rotations
 /// about the surface normal left free, as before it) the one-point quad converges to 1.5
 /// (1.531 at 16 × 16, 1.515 at 32 × 32): asserted > 1.4, the failure this rule removes.
 #[test]
@@ -627,7 +664,7 @@ fn scordelis_lo_roof_converges_for_both_elements() {
 }
 
 /// Pinched cylinder, octant 4 … 32 a side. One-point quad: 0.474, 0.810, 0.961, 1.005; 2 × 2
-/// quad: 0.377, 0.748, 0.930, 0.988. Both converge monotonically from below (the usual
+/// quad: 0.382, 0.751, 0.931, 0.989. Both converge monotonically from below (the usual
 /// behaviour of bilinear shells here: the load's local bending needs fine meshes). The one-point
 /// quad is within 5 % at 16 × 16; the 2 × 2 quad reaches 2 % at 32 × 32, this benchmark's usual
 /// finest mesh (at 16 × 16 it is 7 % low, as MITC4 elements are in the literature).
@@ -652,51 +689,68 @@ fn pinched_cylinder_converges_for_both_elements() {
 
 /// Pinched hemisphere: one-point quad 1.037, 1.011, 1.000 at 4, 8, 16 (0.094, MacNeal &
 /// Harder's reference, is used; against 0.0924 the 16 × 16 ratio is 1.017), within 5 % from
-/// 4 × 4 and monotone. The 2 × 2 quad locks here: 0.021, 0.052, 0.119, 0.300 at 4 … 32 (see
-/// the README: its tied shear and full membrane on flat facets of a doubly curved surface over-
-/// constrain inextensional bending once the nodal rotations are tangent to the surface);
-/// asserted < 0.5 at 16 × 16 so that the known failure is seen, and fixed, by this test.
+/// 4 × 4 and monotone. 2 × 2 quad: 0.974, 0.986, 0.992, within 2 % from 8 × 8 and monotone
+/// from below. With each element's own facet normal as its fibres instead of the nodal ones
+/// it locks (0.021, 0.052, 0.119 at 4, 8, 16): the drilling rule keeps a node's rotation
+/// normal to the surface's normal, which on a doubly curved mesh is off every facet's normal
+/// by half a facet angle, and the shear tied at an edge's midpoint, unlike the one-point
+/// quad's mean over its four nodes, sees that tilt as a shear strain of a rigid rotation.
+/// Asserted < 0.5 at 16 × 16 so that the failure the nodal fibres remove shows.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
-fn pinched_hemisphere_one_point_converges_quad4_locks() {
+fn pinched_hemisphere_converges_for_both_elements() {
     let bt = ratios(
         |n| pinched_hemisphere(Formulation::BelytschkoTsay, n),
         0.094,
         &[4, 8, 16],
     );
-    let q4 = pinched_hemisphere(Formulation::Quad4, 16) / 0.094;
-    eprintln!("pinched hemisphere: BT 4, 8, 16: {bt:.4?}; quad4 16: {q4:.4}");
+    let q4 = ratios(
+        |n| pinched_hemisphere(Formulation::Quad4, n),
+        0.094,
+        &[4, 8, 16],
+    );
+    let facets = pinched_hemisphere_with(Formulation::Quad4, 16, false) / 0.094;
+    eprintln!(
+        "pinched hemisphere: BT 4, 8, 16: {bt:.4?}; quad4: {q4:.4?}; quad4 16 on facet \
+         normals: {facets:.4}"
+    );
     assert!(
         (bt[2] - 1.0).abs() < 0.05 && (bt[0] - 1.0).abs() < 0.05,
         "{bt:?}"
     );
-    assert!(monotone(&bt), "{bt:?}");
-    assert!(q4 < 0.5, "{q4}");
+    assert!(
+        (q4[2] - 1.0).abs() < 0.02 && (q4[1] - 1.0).abs() < 0.02,
+        "{q4:?}"
+    );
+    assert!(monotone(&bt) && monotone(&q4), "{bt:?} {q4:?}");
+    assert!(facets < 0.5, "{facets}");
 }
 
 /// Twisted beam, 12 × 2, 24 × 4, 48 × 8. One-point quad: out-of-plane (y) 1.064, 1.011,
 /// 1.002, in-plane (z) 1.001, 0.999, 0.999: within 2 % from 24 × 4 and monotone out of plane
 /// (12 × 2 is 6 % high: the two-element-wide strip bends in its plane on hourglass
-/// stiffness). The 2 × 2 quad settles 35–40 % too flexible (1.350, 1.352, 1.353 out of plane;
-/// 1.400, 1.403, 1.404 in plane): it has the fibre-foot membrane rates but not the one-point
-/// element's warping terms; asserted in [1.3, 1.45] so that the known failure shows.
+/// stiffness). 2 × 2 quad: y 0.997, 0.998, 0.999; z 0.994, 0.997, 0.998: within 2 % from
+/// 12 × 2 and monotone from below for both loads (it was 35–40 % too flexible, 1.35 and 1.40,
+/// while its fibre rates ignored the tilt of the warped surface's normal at the nodes).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
-fn twisted_beam_one_point_converges_quad4_too_flexible() {
+fn twisted_beam_converges_for_both_elements() {
+    let meshes = [[12, 2], [24, 4], [48, 8]];
+    let ratios = |f: Formulation, load: usize, reference: f64| -> Vec<f64> {
+        meshes
+            .iter()
+            .map(|&n| twisted_beam(f, n, load) / reference)
+            .collect()
+    };
     let bt = Formulation::BelytschkoTsay;
-    let y: Vec<f64> = [[12, 2], [24, 4], [48, 8]]
-        .iter()
-        .map(|&n| twisted_beam(bt, n, 1) / 1.754e-3)
-        .collect();
-    let z: Vec<f64> = [[12, 2], [24, 4], [48, 8]]
-        .iter()
-        .map(|&n| twisted_beam(bt, n, 2) / 5.424e-3)
-        .collect();
-    let q4 = twisted_beam(Formulation::Quad4, [24, 4], 1) / 1.754e-3;
-    eprintln!("twisted beam BT: y {y:.4?}, z {z:.4?}; quad4 24×4 y {q4:.4}");
+    let (y, z) = (ratios(bt, 1, 1.754e-3), ratios(bt, 2, 5.424e-3));
+    let q4 = Formulation::Quad4;
+    let (qy, qz) = (ratios(q4, 1, 1.754e-3), ratios(q4, 2, 5.424e-3));
+    eprintln!("twisted beam BT: y {y:.4?}, z {z:.4?}; quad4: y {qy:.4?}, z {qz:.4?}");
     assert!(y[1..].iter().chain(&z).all(|r| (r - 1.0).abs() < 0.02));
     assert!(monotone(&y), "{y:?}");
-    assert!((1.3..1.45).contains(&q4), "{q4}");
+    assert!(qy.iter().chain(&qz).all(|r| (r - 1.0).abs() < 0.02));
+    assert!(monotone(&qy) && monotone(&qz), "{qy:?} {qz:?}");
 }
 
 /// Straight and curved cantilevers with the 2 × 2 quad (the one-point quad's straight case
