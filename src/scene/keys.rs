@@ -849,7 +849,7 @@ const PART_SHELL: &[Key] = &[
         r#"{ file = "plate.msh", scale = 1.0 }"#,
         r#"–, –"#,
         r#"one mesh required"#,
-        r#"a Gmsh mesh, ASCII format 4.1 or 2.2, path relative to the scene file's folder: its first-order quadrangles, and triangles as degenerate quads (less accurate: prefer a recombined mesh); lines and points are skipped, other element types, binary files and parametric nodes are refused with the file's line; node order of each element gives its normal; scale (> 0, default 1) multiplies the coordinates (1e-3 for a mesh in mm)"#,
+        r#"a Gmsh mesh, ASCII format 4.1 or 2.2, path relative to the scene file's folder: its first-order quadrangles, and triangles as degenerate quads (less accurate: prefer a recombined mesh); lines and points are not shell elements but, like the surfaces, carry the physical groups: $PhysicalNames names them (a group without a name is named by its number) and each becomes a named node set (and, for a surface group, an element set) for nodes = { group = "name" }; other element types, binary files and parametric nodes are refused with the file's line; node order of each element gives its normal; scale (> 0, default 1) multiplies the coordinates (1e-3 for a mesh in mm)"#,
     ),
     key(
         r#"boundary"#,
@@ -874,10 +874,10 @@ const PART_SHELL: &[Key] = &[
     ),
     key(
         r#"support.nodes, load.nodes, surface_load.nodes, initial.nodes"#,
-        r#"{ box = { min = [..], max = [..] } }, { edge = "-x" }, { boundary = true } or { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } }"#,
+        r#"{ box = { min = [..], max = [..] } }, { edge = "-x" }, { boundary = true }, { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } } or { group = "name" }"#,
         r#"m"#,
         r#"required (surface load, initial: every node if absent)"#,
-        r#"exactly one: the nodes inside the box (initial positions, faces included), the boundary nodes on the mesh's smallest or largest x or y ("-x", "+x", "-y", "+y"; on a channel only "-z" and "+z", its end rings at the smallest and largest z, and x or y edges are refused), every boundary node, or the nodes within distance (m, ≥ 0, default 0: on the plane, to 1e-9 of the mesh size) of the plane through point normal to normal (any non-zero length) — the selection for curved meshes; a set that picks no node is an error"#,
+        r#"exactly one (group: the nodes of the mesh.gmsh file's physical group of that name, a point, curve or surface group; a surface load on a surface group loads exactly that group's elements; an unknown name is an error that lists the file's groups, and a generated mesh has none): the nodes inside the box (initial positions, faces included), the boundary nodes on the mesh's smallest or largest x or y ("-x", "+x", "-y", "+y"; on a channel only "-z" and "+z", its end rings at the smallest and largest z, and x or y edges are refused), every boundary node, or the nodes within distance (m, ≥ 0, default 0: on the plane, to 1e-9 of the mesh size) of the plane through point normal to normal (any non-zero length) — the selection for curved meshes; a set that picks no node is an error"#,
     ),
     key(
         r#"surface_load"#,

@@ -530,8 +530,8 @@ pub enum ShellElement {
     Quad4,
 }
 
-/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }`:
-/// exactly one selector.
+/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }
+/// | { group = "name" }`: exactly one selector.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeSelector {
@@ -548,6 +548,9 @@ pub struct NodeSelector {
     /// Nodes within a distance of a plane (initial positions).
     #[serde(default)]
     pub plane: Option<PlaneSpec>,
+    /// The nodes of a Gmsh physical group (points, curves or surfaces) of that name.
+    #[serde(default)]
+    pub group: Option<String>,
 }
 
 /// `plane = { point = [..], normal = [..], distance = d }`: the nodes x with

@@ -837,6 +837,38 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
     Ok(())
 }
 
+/// A `group` selector names a physical group of the part's Gmsh mesh.
+fn mesh_group(
+    src: &Source,
+    at: &KeyPath,
+    sh: &ShellPart,
+    mesh: &crate::shell::mesh::Mesh,
+    name: &str,
+) -> Result<(), SceneError> {
+    if sh.mesh.gmsh.is_none() {
+        return Err(src.error(
+            at,
+            "a group names a physical group of a Gmsh mesh; this part's mesh is generated",
+            "use box, edge, boundary or plane here, or read the mesh with mesh.gmsh",
+        ));
+    }
+    if crate::shell::nodeset::groups(mesh, name).next().is_none() {
+        let known: Vec<&str> = mesh.groups.iter().map(|g| g.name.as_str()).collect();
+        let fix = if known.is_empty() {
+            "the file has no physical groups: add them in Gmsh (Physical Curve, Physical \
+             Surface, ...) or use box, edge, boundary or plane"
+                .to_string()
+        } else {
+            format!(
+                "name one of the file's physical groups: {}",
+                known.join(", ")
+            )
+        };
+        return Err(src.error(at, format!("no physical group `{name}` in the mesh"), fix));
+    }
+    Ok(())
+}
+
 /// Supports and loads: one selector each, that picks at least one node of the mesh, and
 /// vectors of three finite components.
 fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<(), SceneError> {
@@ -873,7 +905,12 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 .iter()
                 .enumerate()
                 .filter_map(|(i, v)| v.nodes.as_ref().map(|n| (p.key("initial").index(i), n))),
-        );
+        )
+        .chain(sh.surface_load.iter().enumerate().filter_map(|(i, l)| {
+            l.nodes
+                .as_ref()
+                .map(|n| (p.key("surface_load").index(i), n))
+        }));
     for (at, sel) in sets {
         let np = at.key("nodes");
         let given = [
@@ -881,15 +918,20 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
             sel.edge.is_some(),
             sel.boundary.is_some(),
             sel.plane.is_some(),
+            sel.group.is_some(),
         ];
         if given.iter().filter(|&&g| g).count() != 1 {
             return Err(src.error(
                 &np,
-                "a node set needs exactly one of box, edge, boundary, plane",
+                "a node set needs exactly one of box, edge, boundary, plane, group",
                 "write nodes = { box = { min = [x, y, z], max = [x, y, z] } }, \
-                 nodes = { edge = \"-x\" }, nodes = { boundary = true } or \
-                 nodes = { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } }",
+                 nodes = { edge = \"-x\" }, nodes = { boundary = true }, \
+                 nodes = { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } } \
+                 or nodes = { group = \"<Gmsh physical group>\" }",
             ));
+        }
+        if let Some(name) = &sel.group {
+            mesh_group(src, &np.key("group"), sh, &mesh, name)?;
         }
         if let Some(pl) = &sel.plane {
             let pp = np.key("plane");
@@ -982,16 +1024,15 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 ));
             }
         }
-        if let Some(sel) = &sl.nodes {
-            let nodes = crate::shell::nodeset::select(&mesh, sel);
-            if crate::shell::nodeset::elements_within(&mesh, &nodes).is_empty() {
-                return Err(src.error(
-                    &lp.key("nodes"),
-                    "no element has all four corners in the node set",
-                    "enlarge the set to cover the loaded elements (or remove nodes to load \
+        if let Some(sel) = &sl.nodes
+            && crate::shell::nodeset::select_elements(&mesh, sel).is_empty()
+        {
+            return Err(src.error(
+                &lp.key("nodes"),
+                "no element has all four corners in the node set",
+                "enlarge the set to cover the loaded elements (or remove nodes to load \
                      every element)",
-                ));
-            }
+            ));
         }
     }
     for (i, init) in sh.initial.iter().enumerate() {

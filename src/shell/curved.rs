@@ -28,6 +28,7 @@ pub fn mapped(cells: [usize; 2], label: String, p: impl Fn(f64, f64) -> V3) -> M
         nodes,
         quads,
         label,
+        groups: Vec::new(),
     }
 }
 

@@ -1,12 +1,14 @@
 //! Reading a Gmsh mesh (.msh, ASCII format 4.1 or 2.2): its quads, and its triangles as
-//! degenerate quads (third node repeated). Lines and points (boundary entities) are skipped;
-//! volume and higher-order elements are refused. Hand-written: the two ASCII layouts are a
-//! few dozen lines each, and every error names the line.
+//! degenerate quads (third node repeated). Lines and points (boundary entities) are not
+//! elements of the shell, but they and the surfaces carry the physical groups, which become
+//! the mesh's named node and element sets ([`Group`]); volume and higher-order elements are
+//! refused. Hand-written: the two ASCII layouts are a few dozen lines each, and every error
+//! names the line.
 
 use std::collections::HashMap;
 
 use super::element::V3;
-use super::mesh::Mesh;
+use super::mesh::{Group, Mesh};
 
 /// What is wrong with a mesh file, at a 1-based line (0: the file as a whole).
 #[derive(Debug, Clone, PartialEq)]
@@ -132,6 +134,13 @@ pub fn parse(text: &str, label: &str) -> Result<Mesh, GmshError> {
     let mut quads: Vec<[u32; 4]> = Vec::new();
     let mut raw: Vec<(usize, Vec<u64>)> = Vec::new();
     let mut seen_nodes = false;
+    // Physical groups: names by (dimension, tag); the physical tags of each v4 entity; and per
+    // element (surface elements in `raw` order, then points and lines) its dimension, physical
+    // tags and node tags.
+    let mut names: HashMap<(u8, u64), String> = HashMap::new();
+    let mut entities: HashMap<(u8, u64), Vec<u64>> = HashMap::new();
+    let mut surface_tags: Vec<Vec<u64>> = Vec::new();
+    let mut lower: Vec<(u8, Vec<u64>, Vec<u64>)> = Vec::new();
     while let Some(&(n, l)) = lines.it.peek() {
         lines.it.next();
         lines.last = n;
@@ -181,10 +190,15 @@ pub fn parse(text: &str, label: &str) -> Result<Mesh, GmshError> {
                     let Some(k) = element_nodes(kind) else {
                         return err(bn, unsupported(kind));
                     };
+                    let dim = b[0] as u8;
+                    let phys = entities.get(&(dim, b[1])).cloned().unwrap_or_default();
                     for _ in 0..b[3] {
                         let (en, e) = lines.numbers::<u64>("an element `tag nodes...`", 1 + k)?;
                         if k >= 3 {
                             raw.push((en, e[1..1 + k].to_vec()));
+                            surface_tags.push(phys.clone());
+                        } else if !phys.is_empty() {
+                            lower.push((dim, phys.clone(), e[1..1 + k].to_vec()));
                         }
                     }
                 }
@@ -202,11 +216,54 @@ pub fn parse(text: &str, label: &str) -> Result<Mesh, GmshError> {
                     if e.len() < start + k {
                         return err(en, format!("{} numbers, {} expected", e.len(), start + k));
                     }
+                    // The first tag is the physical group (0: none).
+                    let phys: Vec<u64> =
+                        (e[2] > 0 && e[3] > 0).then_some(e[3]).into_iter().collect();
                     if k >= 3 {
                         raw.push((en, e[start..start + k].to_vec()));
+                        surface_tags.push(phys);
+                    } else if !phys.is_empty() {
+                        let dim = if k == 1 { 0 } else { 1 };
+                        lower.push((dim, phys, e[start..start + k].to_vec()));
                     }
                 }
                 lines.expect("$EndElements")?;
+            }
+            "$PhysicalNames" => {
+                let (_, h) = lines.numbers::<u64>("the physical name count", 1)?;
+                for _ in 0..h[0] {
+                    let (pn, p) = lines.next("a physical name `dim tag \"name\"`")?;
+                    let mut f = p.splitn(3, char::is_whitespace);
+                    let dim = f.next().and_then(|d| d.parse::<u8>().ok());
+                    let tag = f.next().and_then(|t| t.parse::<u64>().ok());
+                    let name = f.next().map(|s| s.trim().trim_matches('"').to_string());
+                    let (Some(dim), Some(tag), Some(name)) = (dim, tag, name) else {
+                        return err(pn, format!("`{p}` is not `dim tag \"name\"`"));
+                    };
+                    names.insert((dim, tag), name);
+                }
+                lines.expect("$EndPhysicalNames")?;
+            }
+            "$Entities" if v4 => {
+                let (_, h) = lines.numbers::<u64>("the $Entities header", 4)?;
+                for dim in 0..4u8 {
+                    // A point's physical tags follow its x y z, a curve's, surface's or
+                    // volume's its bounding box.
+                    let at = if dim == 0 { 4 } else { 7 };
+                    for _ in 0..h[dim as usize] {
+                        let (en, e) = lines.numbers::<f64>("an entity", at + 1)?;
+                        let count = e[at] as usize;
+                        if e.len() < at + 1 + count {
+                            return err(
+                                en,
+                                format!("{count} physical tags announced, fewer given"),
+                            );
+                        }
+                        let tags = e[at + 1..at + 1 + count].iter().map(|&t| t.abs() as u64);
+                        entities.insert((dim, e[0] as u64), tags.collect());
+                    }
+                }
+                lines.expect("$EndEntities")?;
             }
             _ if l.starts_with("$End") => return err(n, format!("`{l}` without its section")),
             _ if l.starts_with('$') => {
@@ -256,6 +313,7 @@ pub fn parse(text: &str, label: &str) -> Result<Mesh, GmshError> {
             *i = used[*i as usize];
         }
     }
+    let groups = physical_groups(&names, &surface_tags, &lower, &index, &used, &quads);
     let tris = quads.iter().filter(|q| q[2] == q[3]).count();
     Ok(Mesh {
         label: format!(
@@ -269,7 +327,55 @@ pub fn parse(text: &str, label: &str) -> Result<Mesh, GmshError> {
         ),
         nodes: kept,
         quads,
+        groups,
     })
+}
+
+/// The physical groups as named sets of the mesh's (renumbered) nodes and quads. `used` maps a
+/// node's file-order index to its mesh index (u32::MAX: used by no surface element, dropped);
+/// a group without a name in $PhysicalNames is named by its number.
+fn physical_groups(
+    names: &HashMap<(u8, u64), String>,
+    surface_tags: &[Vec<u64>],
+    lower: &[(u8, Vec<u64>, Vec<u64>)],
+    index: &HashMap<u64, u32>,
+    used: &[u32],
+    quads: &[[u32; 4]],
+) -> Vec<Group> {
+    let mut sets: std::collections::BTreeMap<(u8, u64), (Vec<u32>, Vec<u32>)> = Default::default();
+    let node = |t: &u64| {
+        index
+            .get(t)
+            .map(|&i| used[i as usize])
+            .filter(|&i| i != u32::MAX)
+    };
+    for (e, tags) in surface_tags.iter().enumerate() {
+        for &t in tags {
+            sets.entry((2, t)).or_default().1.push(e as u32);
+        }
+    }
+    for (dim, tags, nodes) in lower {
+        for &t in tags {
+            let set = &mut sets.entry((*dim, t)).or_default().0;
+            set.extend(nodes.iter().filter_map(node));
+        }
+    }
+    sets.into_iter()
+        .map(|((dim, tag), (mut nodes, elements))| {
+            nodes.extend(elements.iter().flat_map(|&e| quads[e as usize]));
+            nodes.sort_unstable();
+            nodes.dedup();
+            Group {
+                name: names
+                    .get(&(dim, tag))
+                    .cloned()
+                    .unwrap_or_else(|| tag.to_string()),
+                dim,
+                nodes,
+                elements,
+            }
+        })
+        .collect()
 }
 
 fn unsupported(kind: usize) -> String {
@@ -317,6 +423,28 @@ mod tests {
         assert_eq!(m.quads, vec![[0, 1, 2, 2]]);
         assert_eq!(m.nodes.len(), 3);
         assert!(m.label.contains("1 triangles"), "{}", m.label);
+    }
+
+    #[test]
+    fn format_22_physical_tags_make_groups() {
+        // A line (physical 5, unnamed) and a quad (physical 7, "skin"); node 20 is unused.
+        let t = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 7 \"skin\"\n\
+                 $EndPhysicalNames\n$Nodes\n5\n10 0 0 0\n11 1 0 0\n12 1 1 0\n13 0 1 0\n\
+                 20 5 5 5\n$EndNodes\n$Elements\n3\n1 1 2 5 1 10 11\n2 3 2 7 1 10 11 12 13\n\
+                 3 15 2 0 1 20\n$EndElements\n";
+        let m = parse(t, "t.msh").unwrap();
+        let g: Vec<(&str, u8, &[u32], &[u32])> = m
+            .groups
+            .iter()
+            .map(|g| (g.name.as_str(), g.dim, &g.nodes[..], &g.elements[..]))
+            .collect();
+        assert_eq!(
+            g,
+            [
+                ("5", 1, &[0, 1][..], &[][..]),
+                ("skin", 2, &[0, 1, 2, 3][..], &[0][..])
+            ]
+        );
     }
 
     #[test]

@@ -9,6 +9,19 @@ pub struct Mesh {
     pub nodes: Vec<V3>,
     pub quads: Vec<[u32; 4]>,
     pub label: String,
+    /// Named node and element sets (the physical groups of a Gmsh file).
+    pub groups: Vec<Group>,
+}
+
+/// A named set of a mesh: a Gmsh physical group of points (dimension 0), curves (1) or
+/// surfaces (2). `nodes` are the mesh nodes of its elements (sorted, each once), `elements`
+/// the quads of a surface group (sorted; empty for points and curves).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    pub name: String,
+    pub dim: u8,
+    pub nodes: Vec<u32>,
+    pub elements: Vec<u32>,
 }
 
 impl Mesh {
@@ -87,6 +100,7 @@ impl RectangleGrid {
             nodes,
             quads,
             label: format!("{}×{} rectangle", self.cells[0], self.cells[1]),
+            groups: Vec::new(),
         }
     }
 }
@@ -168,6 +182,7 @@ impl CircleGrid {
             nodes,
             quads,
             label: format!("O-grid disc (core {n}×{n}, 4 blocks {n}×{m})"),
+            groups: Vec::new(),
         }
     }
 }
@@ -223,6 +238,7 @@ impl ChannelGrid {
             nodes,
             quads,
             label: format!("channel ({na}×{nb} across, {nl} along)"),
+            groups: Vec::new(),
         }
     }
 }

@@ -352,7 +352,7 @@ pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
         }
         for sl in &s.surface_load {
             let elements = match &sl.nodes {
-                Some(sel) => nodeset::elements_within(&sets, &nodeset::select(&sets, sel)),
+                Some(sel) => nodeset::select_elements(&sets, sel),
                 None => (0..sets.quads.len()).collect(),
             };
             if let Some(t) = &sl.traction {

@@ -1,13 +1,22 @@
 //! Node sets of a shell mesh chosen by the scene: a box, an edge of the mesh's bounding
-//! rectangle (an end ring of a channel), the whole boundary, or a slab about a plane; the
-//! elements a node set holds; and the degrees of freedom a support fixes.
+//! rectangle (an end ring of a channel), the whole boundary, a slab about a plane, or a named
+//! group of the mesh (a Gmsh physical group); the elements a node set holds; and the degrees
+//! of freedom a support fixes.
 
-use super::mesh::Mesh;
+use super::mesh::{Group, Mesh};
 use crate::scene::schema::{NodeSelector, SupportFix};
 
 /// Nodes picked by `sel` (initial positions), in index order. Coordinates within 1e-9 of the
 /// mesh size of a box face or an edge count as on it.
 pub fn select(mesh: &Mesh, sel: &NodeSelector) -> Vec<usize> {
+    if let Some(name) = &sel.group {
+        let mut nodes: Vec<usize> = groups(mesh, name)
+            .flat_map(|g| g.nodes.iter().map(|&i| i as usize))
+            .collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        return nodes;
+    }
     let (lo, hi) = bounds(mesh);
     let tol = 1e-9 * (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
     let on = mesh.boundary_nodes();
@@ -32,6 +41,27 @@ pub fn select(mesh: &Mesh, sel: &NodeSelector) -> Vec<usize> {
         sel.boundary == Some(true) && on[i]
     };
     (0..mesh.nodes.len()).filter(|&i| keep(i)).collect()
+}
+
+/// The mesh's groups named `name` (a name may stand for groups of several dimensions).
+pub fn groups<'a>(mesh: &'a Mesh, name: &'a str) -> impl Iterator<Item = &'a Group> + 'a {
+    mesh.groups.iter().filter(move |g| g.name == name)
+}
+
+/// The elements of a selection: those of its surface groups for a group that has them (exactly
+/// the group's elements), else those whose four corners are all in the selected nodes.
+pub fn select_elements(mesh: &Mesh, sel: &NodeSelector) -> Vec<usize> {
+    if let Some(name) = &sel.group {
+        let mut e: Vec<usize> = groups(mesh, name)
+            .flat_map(|g| g.elements.iter().map(|&i| i as usize))
+            .collect();
+        if !e.is_empty() {
+            e.sort_unstable();
+            e.dedup();
+            return e;
+        }
+    }
+    elements_within(mesh, &select(mesh, sel))
 }
 
 /// The elements whose four corners are all among `nodes` (sorted node indices).

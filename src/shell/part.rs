@@ -249,6 +249,7 @@ impl ShellPart {
             nodes: x0,
             quads,
             label: mesh_label,
+            ..
         } = spec.mesh;
         let nn = x0.len();
         let h = spec.thickness;

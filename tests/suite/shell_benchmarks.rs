@@ -153,6 +153,7 @@ fn distorted_patch() -> Mesh {
             [4, 5, 6, 7],
         ],
         label: "patch".into(),
+        groups: Vec::new(),
     }
 }
 

@@ -362,3 +362,185 @@ fn support_and_initial_keys_validate() {
         &["initial[0].nodes", "selects no node"],
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// Gmsh physical groups as node and element sets.
+
+/// tests/data/panel_groups.msh: a 40° cylinder panel (R 1, length 2) of 4 × 2 quads in Gmsh
+/// 4.1, its physical groups a point "tip" (the corner at x = 2, 40°), a curve "clamped" (the
+/// edge x = 0), surfaces "root half" (x ≤ 1, 4 quads) and "panel" (all 8; an entity in two
+/// groups), the names quoted, one with a space.
+fn panel_file() -> String {
+    common::root()
+        .join("tests/data/panel_groups.msh")
+        .display()
+        .to_string()
+}
+
+/// The groups are the file's sets: their dimensions, nodes and elements, and the same nodes as
+/// the geometric selections of the same places (the plane x = 0, the box x ≤ 1); a curve group
+/// holds no element.
+#[test]
+fn gmsh_physical_groups_are_node_and_element_sets() {
+    use rupture::scene::schema::{BoxSpec, NodeSelector, PlaneSpec};
+    use rupture::shell::nodeset::{elements_within, select, select_elements};
+    let mesh = rupture::shell::gmsh::read(std::path::Path::new(&panel_file())).unwrap();
+    let summary: Vec<(&str, u8, usize, usize)> = mesh
+        .groups
+        .iter()
+        .map(|g| (g.name.as_str(), g.dim, g.nodes.len(), g.elements.len()))
+        .collect();
+    assert_eq!(
+        summary,
+        [
+            ("tip", 0, 1, 0),
+            ("clamped", 1, 3, 0),
+            ("root half", 2, 9, 4),
+            ("panel", 2, 15, 8)
+        ]
+    );
+    let group = |name: &str| NodeSelector {
+        group: Some(name.into()),
+        ..Default::default()
+    };
+    let tip = mesh.nodes[select(&mesh, &group("tip"))[0]];
+    let a = 40f64.to_radians();
+    assert!((tip[0] - 2.0).abs() < 1e-12 && (tip[1] - a.sin()).abs() < 1e-9);
+    let plane = NodeSelector {
+        plane: Some(PlaneSpec {
+            point: vec![0.0; 3],
+            normal: vec![1.0, 0.0, 0.0],
+            distance: 0.0,
+        }),
+        ..Default::default()
+    };
+    assert_eq!(select(&mesh, &group("clamped")), select(&mesh, &plane));
+    let half = NodeSelector {
+        region: Some(BoxSpec {
+            min: vec![-0.1, -2.0, -2.0],
+            max: vec![1.1, 2.0, 2.0],
+        }),
+        ..Default::default()
+    };
+    assert_eq!(select(&mesh, &group("root half")), select(&mesh, &half));
+    let e = select_elements(&mesh, &group("root half"));
+    assert_eq!(e, elements_within(&mesh, &select(&mesh, &half)));
+    assert_eq!(e.len(), 4);
+    assert_eq!(select_elements(&mesh, &group("panel")).len(), 8);
+    assert!(select_elements(&mesh, &group("clamped")).is_empty());
+}
+
+/// A scene whose support, point load and surface load name the Gmsh groups runs exactly as the
+/// same scene with geometric selections (plane, boxes) of those places: the tip's motion
+/// agrees to round-off (1e-12 of its largest value, which is not zero).
+#[test]
+fn gmsh_groups_drive_supports_and_loads_in_a_scene() {
+    let scene = |sup: &str, tip: &str, half: &str| {
+        format!(
+            r#"[run]
+dimension = 3
+end_time = 0.01
+output_interval = 0.01
+probe_interval = 0.001
+
+[[material]]
+name = "polymer"
+kind = "elastic"
+density = 1000.0
+young = 1.0e9
+poisson = 0.3
+
+[[part]]
+name = "panel"
+kind = "shell"
+material = "polymer"
+thickness = 0.02
+mesh.gmsh = {{ file = {file:?} }}
+
+[[part.support]]
+nodes = {sup}
+fix = "clamped"
+
+[[part.load]]
+nodes = {tip}
+force = [0.0, 0.0, -100.0]
+
+[[part.surface_load]]
+nodes = {half}
+traction = [0.0, 0.0, -50.0]
+
+[[probe]]
+name = "tip"
+kind = "node_displacement"
+part = "panel"
+position = [2.0, 0.6428, 0.7660]
+"#,
+            file = panel_file()
+        )
+    };
+    let run = |text: String| {
+        let out = common::tempdir();
+        let mut sim = common::build(&text, &["output.vtk=false"], out.path());
+        sim.run().unwrap();
+        common::probe(&sim, "tip.z")
+    };
+    let by_group = run(scene(
+        r#"{ group = "clamped" }"#,
+        r#"{ group = "tip" }"#,
+        r#"{ group = "root half" }"#,
+    ));
+    let by_place = run(scene(
+        "{ plane = { point = [0.0, 0.0, 0.0], normal = [1.0, 0.0, 0.0] } }",
+        "{ box = { min = [1.9, 0.6, 0.7], max = [2.1, 0.7, 0.8] } }",
+        "{ box = { min = [-0.1, -2.0, -2.0], max = [1.1, 2.0, 2.0] } }",
+    ));
+    let scale = by_place.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 0.0 && by_group.len() == by_place.len());
+    for (a, b) in by_group.iter().zip(&by_place) {
+        assert!((a - b).abs() <= 1e-12 * scale, "{a} vs {b}");
+    }
+}
+
+/// A group key's errors: an unknown name lists the file's groups; a group on a generated mesh
+/// is refused; both at the key, with a fix.
+#[test]
+fn gmsh_group_keys_validate() {
+    let base = std::fs::read_to_string(common::root().join("inputs/cantilever.toml")).unwrap();
+    let set: Vec<String> = Vec::new();
+    let bad = |text: String, want: &[&str]| {
+        let e = rupture::scene::parse("c.toml", &text, &set).unwrap_err();
+        let s = e.to_string();
+        for w in want {
+            assert!(s.contains(w), "`{w}` not in: {s}");
+        }
+        assert!(s.contains("c.toml:") && s.contains("fix:"), "{s}");
+    };
+    let gmsh = base.replace(
+        "mesh.rectangle = { origin = [0.0, 0.0, 0.0], size = [1.0, 0.05], cells = [20, 1] }",
+        &format!("mesh.gmsh = {{ file = {:?} }}", panel_file()),
+    );
+    let good = gmsh.replace("{ edge = \"-x\" }", "{ group = \"clamped\" }");
+    rupture::scene::parse("c.toml", &good, &set).unwrap();
+    bad(
+        gmsh.replace("{ edge = \"-x\" }", "{ group = \"root\" }"),
+        &[
+            "support[0].nodes.group",
+            "no physical group `root`",
+            "tip, clamped, root half, panel",
+        ],
+    );
+    bad(
+        base.replace("{ edge = \"-x\" }", "{ group = \"clamped\" }"),
+        &["support[0].nodes.group", "generated"],
+    );
+    bad(
+        gmsh.replace(
+            "{ edge = \"-x\" }",
+            "{ group = \"clamped\", edge = \"-x\" }",
+        ),
+        &[
+            "support[0].nodes",
+            "exactly one of box, edge, boundary, plane, group",
+        ],
+    );
+}
