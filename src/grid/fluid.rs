@@ -67,11 +67,10 @@ pub struct Fluid {
     pub w: Vec<f64>,
     /// Pressure over density of the last projection [m²/s²] (φ; non-incremental scheme).
     pub p: Vec<f64>,
-    /// Tendencies of the current and the previous sub-stage.
+    /// Tendencies of the current and the previous sub-stage (the latter overwritten by u* in
+    /// each predictor, then swapped with the velocity).
     h: [Vec<f64>; 3],
     h_old: [Vec<f64>; 3],
-    /// Divergence of u*, then the projection's right-hand side.
-    rhs: Vec<f64>,
     poisson: Poisson,
     /// −(1/ρ) dp/dx of the forcing over the last step [m/s²].
     pub mean_gradient: f64,
@@ -100,7 +99,6 @@ impl Fluid {
             p: zero(),
             h: [zero(), zero(), zero()],
             h_old: [zero(), zero(), zero()],
-            rhs: zero(),
             poisson,
             mean_gradient,
             gradient_sum: 0.0,
@@ -111,7 +109,8 @@ impl Fluid {
 
     /// Bytes held by the fields and the solver.
     pub fn memory_bytes(&self) -> usize {
-        12 * self.mesh.len() * 8 + self.poisson.memory_bytes()
+        // u, v, w, p and two tendencies per component.
+        10 * self.mesh.len() * 8 + self.poisson.memory_bytes()
     }
 
     /// Sets the velocity from f(x, y, z) → (u, v, w) sampled at the staggered points, then
@@ -188,29 +187,28 @@ impl Fluid {
             v: &self.v,
             w: &self.w,
         };
-        let comps = [Component::U, Component::V, Component::W];
-        for (c, h) in comps.iter().zip(self.h.iter_mut()) {
-            ops::tendency(m, &b, nu, vel, *c, h);
-        }
         let g = match self.cfg.forcing {
             Forcing::PressureGradient(g) => (alpha + beta) * dt * g,
             _ => 0.0,
         };
-        let fields = [&mut self.u, &mut self.v, &mut self.w];
-        for (c, ((f, h), ho)) in fields
-            .into_iter()
-            .zip(self.h.iter())
-            .zip(self.h_old.iter())
-            .enumerate()
-        {
-            let push = if c == 0 { g } else { 0.0 };
-            let (a, bb) = (alpha * dt, beta * dt);
-            // Only unknowns change: tendencies are zero elsewhere; ghosts are reset below.
-            f.par_iter_mut()
-                .zip(h.par_iter())
-                .zip(ho.par_iter())
-                .for_each(|((f, h), ho)| *f += a * h + bb * ho + push);
-        }
+        let [h0, h1, h2] = &mut self.h;
+        let [o0, o1, o2] = &mut self.h_old;
+        ops::predict(
+            m,
+            &b,
+            nu,
+            vel,
+            (alpha * dt, beta * dt, [g, 0.0, 0.0]),
+            [(h0, o0), (h1, o1), (h2, o2)].map(|(h, o)| ops::Stage {
+                h,
+                h_old_then_star: o,
+            }),
+        );
+        // h_old holds u* now, h the new tendency: u* becomes the velocity, the tendency the
+        // previous one of the next sub-stage, and the old velocity the next work array.
+        std::mem::swap(&mut self.u, &mut self.h_old[0]);
+        std::mem::swap(&mut self.v, &mut self.h_old[1]);
+        std::mem::swap(&mut self.w, &mut self.h_old[2]);
         std::mem::swap(&mut self.h, &mut self.h_old);
         self.apply_bc();
         self.times.tendency += t0.elapsed();
@@ -252,17 +250,12 @@ impl Fluid {
             v: &self.v,
             w: &self.w,
         };
-        ops::divergence(m, vel, &mut self.rhs);
-        let inv = 1.0 / c;
-        self.rhs.par_iter_mut().for_each(|r| *r *= inv);
-        self.poisson.solve(m, &self.rhs, &mut self.p);
+        self.poisson.solve_divergence(m, vel, 1.0 / c, &mut self.p);
         pressure_ghosts(m, &self.cfg.boundaries, &mut self.p);
         let t1 = Instant::now();
         self.times.poisson += t1 - t0;
         let b = self.cfg.boundaries;
-        ops::correct(m, &b, c, &self.p, Component::U, &mut self.u);
-        ops::correct(m, &b, c, &self.p, Component::V, &mut self.v);
-        ops::correct(m, &b, c, &self.p, Component::W, &mut self.w);
+        ops::correct(m, &b, c, &self.p, [&mut self.u, &mut self.v, &mut self.w]);
         self.times.correction += t1.elapsed();
     }
 

@@ -8,6 +8,7 @@
 //! λ_x = −(2/Δx sin(πk/n_x))², λ_y = −(2/Δy sin(πk/n_y))² (periodic) or
 //! −(2/Δy sin(πk/(2n_y)))² (Neumann).
 
+use std::cell::RefCell;
 use std::sync::Arc;
 
 use rayon::prelude::*;
@@ -17,6 +18,7 @@ use rustdct::{DctPlanner, TransformType2And3};
 use rustfft::{Fft, FftPlanner};
 
 use super::mesh::Mesh;
+use super::ops::{self, Velocity};
 
 enum YTransform {
     Fft {
@@ -38,10 +40,13 @@ pub struct Poisson {
     /// Sub- and super-diagonal of row k (0-based cells).
     lower: Vec<f64>,
     upper: Vec<f64>,
-    /// 1/pivot of the Thomas elimination per (k, j, kx); 0 on the singular mean mode.
+    /// 1/pivot of the Thomas elimination per (k, kx, j); 0 on the singular mean mode.
     inv_pivot: Vec<f64>,
-    /// Spectral coefficients, plane k holding (j, kx) with kx fastest.
+    /// Spectral coefficients, plane k holding (kx, j) with j fastest.
     work: Vec<Complex64>,
+    /// Scratch lengths of the x and y transforms.
+    x_scratch: usize,
+    y_scratch: usize,
 }
 
 impl Poisson {
@@ -90,10 +95,12 @@ impl Poisson {
                 upper[r] = 1.0 / (m.dzc[k] * m.dzf[k]);
             }
         }
+        // Spectral planes are stored column by column (kx slowest, j fastest), so the y
+        // transform of a whole plane is one batched call over contiguous columns.
         let plane = ny * nh;
         let mut inv_pivot = vec![0.0; nz * plane];
-        for j in 0..ny {
-            for kx in 0..nh {
+        for kx in 0..nh {
+            for j in 0..ny {
                 let lam = lx[kx] + ly[j];
                 let mut prev = 0.0f64;
                 for r in 0..nz {
@@ -105,10 +112,17 @@ impl Poisson {
                     };
                     let singular = kx == 0 && j == 0 && r == nz - 1;
                     prev = if singular { 0.0 } else { 1.0 / beta };
-                    inv_pivot[r * plane + j * nh + kx] = prev;
+                    inv_pivot[r * plane + kx * ny + j] = prev;
                 }
             }
         }
+        let y_scratch = match &y {
+            YTransform::Fft { forward, inverse } => forward
+                .get_inplace_scratch_len()
+                .max(inverse.get_inplace_scratch_len()),
+            YTransform::Dct(plan) => plan.get_scratch_len(),
+        };
+        let x_scratch = r2c.get_scratch_len().max(c2r.get_scratch_len());
         Poisson {
             nx,
             ny,
@@ -121,6 +135,8 @@ impl Poisson {
             upper,
             inv_pivot,
             work: vec![Complex64::new(0.0, 0.0); nz * plane],
+            x_scratch,
+            y_scratch,
         }
     }
 
@@ -131,143 +147,199 @@ impl Poisson {
     /// Solves ∇²φ = f; `rhs` and `phi` are padded mesh fields (interior read / written; the
     /// mean of φ is zero). The mean of f must vanish up to round-off (a compatible source).
     pub fn solve(&mut self, m: &Mesh, rhs: &[f64], phi: &mut [f64]) {
+        let (nx, sy, sz) = (m.n[0], m.sy(), m.sz());
+        self.solve_with(m, phi, |k, j, line| {
+            let at = k * sz + j * sy + 1;
+            line.copy_from_slice(&rhs[at..at + nx]);
+        });
+    }
+
+    /// Solves ∇²φ = scale · ∇·u, the divergence computed row by row as the transform reads it
+    /// (no right-hand-side array).
+    pub fn solve_divergence(&mut self, m: &Mesh, vel: Velocity, scale: f64, phi: &mut [f64]) {
+        let (sy, sz) = (m.sy(), m.sz());
+        self.solve_with(m, phi, |k, j, line| {
+            ops::divergence_row(m, vel, k * sz + j * sy + 1, 1.0 / m.dzf[k], scale, line);
+        });
+    }
+
+    /// The solve with the right-hand side of interior row (k, j) (1-based) written into a line
+    /// of nx values by `rhs`.
+    fn solve_with(
+        &mut self,
+        m: &Mesh,
+        phi: &mut [f64],
+        rhs: impl Fn(usize, usize, &mut [f64]) + Sync,
+    ) {
         let (nx, ny, nz, nh) = (self.nx, self.ny, self.nz, self.nh);
         let plane = ny * nh;
         let (sy, sz) = (m.sy(), m.sz());
-        let (r2c, y) = (&self.r2c, &self.y);
-        // x then y transforms, plane by plane.
-        self.work
-            .par_chunks_mut(plane)
+        let (xs, ys) = (self.x_scratch, self.y_scratch);
+        let Poisson {
+            r2c,
+            c2r,
+            y,
+            work,
+            lower,
+            upper,
+            inv_pivot,
+            ..
+        } = self;
+        let fit = |s: &mut Scratch| s.fit(nx, ny, plane, xs, ys);
+        // x then y transforms, plane by plane; one set of work buffers per task.
+        work.par_chunks_mut(plane)
             .enumerate()
             .for_each(|(r, spec)| {
-                let k = r + 1;
-                let mut line = vec![0.0; nx];
-                let mut scratch = r2c.make_scratch_vec();
-                for j in 0..ny {
-                    let at = k * sz + (j + 1) * sy + 1;
-                    line.copy_from_slice(&rhs[at..at + nx]);
-                    r2c.process_with_scratch(
-                        &mut line,
-                        &mut spec[j * nh..(j + 1) * nh],
-                        &mut scratch,
-                    )
-                    .expect("lengths fixed at planning");
-                }
-                transform_y(y, spec, ny, nh, true);
+                SCRATCH.with_borrow_mut(|s| {
+                    fit(s);
+                    for j in 0..ny {
+                        rhs(r + 1, j + 1, &mut s.line);
+                        r2c.process_with_scratch(
+                            &mut s.line,
+                            &mut s.rows[j * nh..(j + 1) * nh],
+                            &mut s.x,
+                        )
+                        .expect("lengths fixed at planning");
+                    }
+                    transpose(&s.rows, spec, ny, nh);
+                    transform_y(y, spec, ny, s, true);
+                });
             });
-        // Thomas along z: forward elimination, then back substitution, plane by plane.
-        let parallel = plane >= 2 * CHUNK;
-        for (c, inv) in self.work[..plane].iter_mut().zip(&self.inv_pivot[..plane]) {
-            *c *= *inv;
-        }
-        for r in 1..nz {
-            let (before, rest) = self.work.split_at_mut(r * plane);
-            let a = self.lower[r];
-            rows(
-                &mut rest[..plane],
-                &self.inv_pivot[r * plane..(r + 1) * plane],
-                &before[(r - 1) * plane..],
-                parallel,
-                |c, inv, p| *c = (*c - p * a) * inv,
-            );
-        }
-        for r in (0..nz.saturating_sub(1)).rev() {
-            let (head, tail) = self.work.split_at_mut((r + 1) * plane);
-            let c_up = self.upper[r];
-            rows(
-                &mut head[r * plane..],
-                &self.inv_pivot[r * plane..(r + 1) * plane],
-                &tail[..plane],
-                parallel,
-                |c, inv, n| *c -= n * (c_up * inv),
-            );
+        thomas(work, lower, upper, inv_pivot, plane);
+        // Zero mean (the singular mode was pinned at one end): the mean over the cells is the
+        // mean over the planes of the (0, 0) coefficient, removed here in a fixed order.
+        let mean = (0..nz).map(|r| work[r * plane].re).sum::<f64>() / nz as f64;
+        for r in 0..nz {
+            work[r * plane].re -= mean;
         }
         // Back to physical space.
         // realfft and rustfft are unnormalised; DCT-III after DCT-II gives ny/2 times the input.
-        let y_gain = match y {
+        let y_gain = match &*y {
             _ if ny == 1 => 1.0,
             YTransform::Fft { .. } => ny as f64,
             YTransform::Dct(_) => 0.5 * ny as f64,
         };
         let scale = 1.0 / (nx as f64 * y_gain);
-        let c2r = &self.c2r;
         let mut interior: Vec<&mut [f64]> = phi.chunks_mut(sz).skip(1).take(nz).collect();
-        self.work
-            .par_chunks_mut(plane)
+        work.par_chunks_mut(plane)
             .zip(interior.par_iter_mut())
             .for_each(|(spec, out)| {
-                transform_y(y, spec, ny, nh, false);
-                let mut line = vec![0.0; nx];
-                let mut scratch = c2r.make_scratch_vec();
-                for j in 0..ny {
-                    let row = &mut spec[j * nh..(j + 1) * nh];
-                    // The real-to-complex symmetry: these coefficients are real.
-                    row[0].im = 0.0;
-                    if nx % 2 == 0 {
-                        row[nh - 1].im = 0.0;
+                SCRATCH.with_borrow_mut(|s| {
+                    fit(s);
+                    transform_y(y, spec, ny, s, false);
+                    transpose(spec, &mut s.rows, nh, ny);
+                    for j in 0..ny {
+                        let row = &mut s.rows[j * nh..(j + 1) * nh];
+                        // The real-to-complex symmetry: these coefficients are real.
+                        row[0].im = 0.0;
+                        if nx % 2 == 0 {
+                            row[nh - 1].im = 0.0;
+                        }
+                        c2r.process_with_scratch(row, &mut s.line, &mut s.x)
+                            .expect("lengths fixed at planning");
+                        let at = (j + 1) * sy + 1;
+                        for (o, l) in out[at..at + nx].iter_mut().zip(&s.line) {
+                            *o = l * scale;
+                        }
                     }
-                    c2r.process_with_scratch(row, &mut line, &mut scratch)
-                        .expect("lengths fixed at planning");
-                    let at = (j + 1) * sy + 1;
-                    for (o, l) in out[at..at + nx].iter_mut().zip(&line) {
-                        *o = l * scale;
-                    }
-                }
+                });
             });
-        // Zero mean (the singular mode was pinned at one end): fixed-order sum.
-        let partial: Vec<f64> = phi
-            .par_chunks(sz)
-            .skip(1)
-            .take(nz)
-            .map(|p| {
-                (1..=ny)
-                    .map(|j| p[j * sy + 1..j * sy + 1 + nx].iter().sum::<f64>())
-                    .sum::<f64>()
-            })
-            .collect();
-        // Plain mean over cells: the Neumann null space is the constant.
-        let mean = partial.iter().sum::<f64>() / (nx * ny * nz) as f64;
-        phi.par_chunks_mut(sz).skip(1).take(nz).for_each(|p| {
-            for j in 1..=ny {
-                for v in &mut p[j * sy + 1..j * sy + 1 + nx] {
-                    *v -= mean;
-                }
-            }
-        });
     }
 }
 
-/// Chunk of a spectral plane per task in the Thomas sweeps.
-const CHUNK: usize = 2048;
+/// The tridiagonal solves along z of every (kx, j) column: forward elimination, then back
+/// substitution. Each task owns a fixed block of columns through all planes (its part of
+/// `work` stays in cache between the two sweeps); the block, not the thread count, fixes
+/// what each value is computed from.
+fn thomas(work: &mut [Complex64], lower: &[f64], upper: &[f64], inv_pivot: &[f64], plane: usize) {
+    let nz = lower.len();
+    let blocks = plane.div_ceil(COLUMNS);
+    let mut columns: Vec<Vec<&mut [Complex64]>> =
+        (0..blocks).map(|_| Vec::with_capacity(nz)).collect();
+    for p in work.chunks_mut(plane) {
+        for (b, piece) in p.chunks_mut(COLUMNS).enumerate() {
+            columns[b].push(piece);
+        }
+    }
+    columns.par_iter_mut().enumerate().for_each(|(b, col)| {
+        let c0 = b * COLUMNS;
+        let inv = |r: usize, n: usize| &inv_pivot[r * plane + c0..][..n];
+        let n = col[0].len();
+        for (c, i) in col[0].iter_mut().zip(inv(0, n)) {
+            *c *= *i;
+        }
+        for r in 1..nz {
+            let (before, rest) = col.split_at_mut(r);
+            let a = lower[r];
+            for ((c, i), p) in rest[0].iter_mut().zip(inv(r, n)).zip(before[r - 1].iter()) {
+                *c = (*c - p * a) * i;
+            }
+        }
+        for r in (0..nz.saturating_sub(1)).rev() {
+            let (head, tail) = col.split_at_mut(r + 1);
+            let c_up = upper[r];
+            for ((c, i), nx) in head[r].iter_mut().zip(inv(r, n)).zip(tail[0].iter()) {
+                *c -= nx * (c_up * i);
+            }
+        }
+    });
+}
 
-/// f(cur, inv, other) over one plane: in fixed chunks over the threads when the plane is
-/// large, on one thread when it is small (2-D-like meshes), where a parallel loop per plane
-/// costs more than its work.
-fn rows(
-    cur: &mut [Complex64],
-    inv: &[f64],
-    other: &[Complex64],
-    parallel: bool,
-    f: impl Fn(&mut Complex64, f64, Complex64) + Sync,
-) {
-    if parallel {
-        cur.par_chunks_mut(CHUNK)
-            .zip(inv.par_chunks(CHUNK))
-            .zip(other.par_chunks(CHUNK))
-            .for_each(|((c, inv), o)| {
-                for ((c, inv), o) in c.iter_mut().zip(inv).zip(o) {
-                    f(c, *inv, *o);
+/// Columns of a spectral plane per task in the Thomas sweeps: 256 columns × 16 B × n_z planes
+/// (≈ 0.4 MB at n_z = 108) plus their pivots stay in a core's L2 cache.
+const COLUMNS: usize = 256;
+
+thread_local! {
+    /// Work buffers of the transforms, one set per thread, kept between solves so that a
+    /// step allocates nothing.
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// Per-thread buffers of the transforms.
+#[derive(Default)]
+struct Scratch {
+    line: Vec<f64>,
+    /// One plane in row order (j slowest, kx fastest), as the x transforms produce it.
+    rows: Vec<Complex64>,
+    x: Vec<Complex64>,
+    y: Vec<Complex64>,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    y_real: Vec<f64>,
+}
+
+impl Scratch {
+    /// Sizes the buffers for a solver (no reallocation once they are large enough).
+    fn fit(&mut self, nx: usize, ny: usize, plane: usize, xs: usize, ys: usize) {
+        let zero = Complex64::new(0.0, 0.0);
+        self.line.resize(nx, 0.0);
+        self.rows.resize(plane, zero);
+        self.x.resize(xs, zero);
+        self.y.resize(ys, zero);
+        self.re.resize(ny, 0.0);
+        self.im.resize(ny, 0.0);
+        self.y_real.resize(ys, 0.0);
+    }
+}
+
+/// dst[c · rows + r] = src[r · cols + c] for an array of `rows` × `cols`, in tiles that stay in
+/// cache on both sides.
+fn transpose(src: &[Complex64], dst: &mut [Complex64], rows: usize, cols: usize) {
+    const T: usize = 16;
+    for r0 in (0..rows).step_by(T) {
+        for c0 in (0..cols).step_by(T) {
+            for r in r0..(r0 + T).min(rows) {
+                for c in c0..(c0 + T).min(cols) {
+                    dst[c * rows + r] = src[r * cols + c];
                 }
-            });
-    } else {
-        for ((c, inv), o) in cur.iter_mut().zip(inv).zip(other) {
-            f(c, *inv, *o);
+            }
         }
     }
 }
 
-/// Forward or inverse transform along y of every kx column of one spectral plane.
-fn transform_y(y: &YTransform, spec: &mut [Complex64], ny: usize, nh: usize, forward: bool) {
+/// Forward or inverse transform along y of every kx column of one spectral plane (columns
+/// contiguous, ny values each).
+fn transform_y(y: &YTransform, spec: &mut [Complex64], ny: usize, s: &mut Scratch, forward: bool) {
     if ny == 1 {
         return;
     }
@@ -277,36 +349,24 @@ fn transform_y(y: &YTransform, spec: &mut [Complex64], ny: usize, nh: usize, for
             inverse,
         } => {
             let plan = if forward { f } else { inverse };
-            let mut col = vec![Complex64::new(0.0, 0.0); ny];
-            let mut scratch = vec![Complex64::new(0.0, 0.0); plan.get_inplace_scratch_len()];
-            for kx in 0..nh {
-                for j in 0..ny {
-                    col[j] = spec[j * nh + kx];
-                }
-                plan.process_with_scratch(&mut col, &mut scratch);
-                for j in 0..ny {
-                    spec[j * nh + kx] = col[j];
-                }
-            }
+            // rustfft transforms every consecutive ny-long chunk of the buffer.
+            plan.process_with_scratch(spec, &mut s.y);
         }
         YTransform::Dct(plan) => {
-            let mut re = vec![0.0; ny];
-            let mut im = vec![0.0; ny];
-            let mut scratch = vec![0.0; plan.get_scratch_len()];
-            for kx in 0..nh {
-                for j in 0..ny {
-                    re[j] = spec[j * nh + kx].re;
-                    im[j] = spec[j * nh + kx].im;
+            for col in spec.chunks_mut(ny) {
+                for ((c, re), im) in col.iter().zip(&mut s.re).zip(&mut s.im) {
+                    *re = c.re;
+                    *im = c.im;
                 }
                 if forward {
-                    plan.process_dct2_with_scratch(&mut re, &mut scratch);
-                    plan.process_dct2_with_scratch(&mut im, &mut scratch);
+                    plan.process_dct2_with_scratch(&mut s.re, &mut s.y_real);
+                    plan.process_dct2_with_scratch(&mut s.im, &mut s.y_real);
                 } else {
-                    plan.process_dct3_with_scratch(&mut re, &mut scratch);
-                    plan.process_dct3_with_scratch(&mut im, &mut scratch);
+                    plan.process_dct3_with_scratch(&mut s.re, &mut s.y_real);
+                    plan.process_dct3_with_scratch(&mut s.im, &mut s.y_real);
                 }
-                for j in 0..ny {
-                    spec[j * nh + kx] = Complex64::new(re[j], im[j]);
+                for ((c, re), im) in col.iter_mut().zip(&s.re).zip(&s.im) {
+                    *c = Complex64::new(*re, *im);
                 }
             }
         }
