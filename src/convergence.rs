@@ -9,10 +9,52 @@ use anyhow::{Context, Result, bail};
 use crate::output::{CsvSeries, PlotSpec, Series, SeriesStyle, plot_png};
 use crate::scene::{self, schema::Reference};
 
+/// What the levels of a study refine, which names the spacing and the count of its output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refined {
+    /// The SPH particle spacing (with any shell mesh alongside).
+    Particles,
+    /// The shell meshes' element size.
+    Elements,
+    /// A grid fluid's cells; the spacing is the largest cell side.
+    Cells,
+}
+
+impl Refined {
+    /// Axis label of the spacing.
+    pub fn spacing_label(self) -> &'static str {
+        match self {
+            Refined::Particles => "particle spacing dx [m]",
+            Refined::Elements => "element size h [m]",
+            Refined::Cells => "grid spacing Δ (largest cell side) [m]",
+        }
+    }
+
+    /// Short column header of the spacing in the text table.
+    fn spacing_header(self) -> &'static str {
+        match self {
+            Refined::Particles => "dx [m]",
+            Refined::Elements => "h [m]",
+            Refined::Cells => "Δ [m]",
+        }
+    }
+
+    /// Name of the count: the CSV column and the table header.
+    pub fn count_name(self) -> &'static str {
+        match self {
+            Refined::Particles => "particles",
+            Refined::Elements => "elements",
+            Refined::Cells => "cells",
+        }
+    }
+}
+
 /// One resolution of a study.
 #[derive(Debug, Clone)]
 pub struct Level {
+    pub refined: Refined,
     pub spacing: f64,
+    /// Particles, elements or cells of the level (see `refined`).
     pub particles: usize,
     pub error: f64,
     pub wall_seconds: f64,
@@ -122,6 +164,13 @@ pub fn study(
             path.display()
         );
     }
+    let refined = if sph_spacing.is_some() {
+        Refined::Particles
+    } else if !shells.is_empty() {
+        Refined::Elements
+    } else {
+        Refined::Cells
+    };
     let mut table = Vec::new();
     for k in (0..levels).rev() {
         let coarsen = ratio.powi(k as i32);
@@ -161,7 +210,11 @@ pub fn study(
         let mut sim = scene::build(&scene, dir);
         let particles = sim.item_count();
         if verbose {
-            eprintln!("level dx = {spacing:.4e} m: {particles} particles/elements");
+            eprintln!(
+                "level {} = {spacing:.4e} m: {particles} {}",
+                refined.spacing_header().trim_end_matches(" [m]"),
+                refined.count_name()
+            );
         }
         let started = Instant::now();
         let summary = sim
@@ -182,6 +235,7 @@ pub fn study(
         }
         let error = errors.iter().sum::<f64>() / errors.len() as f64;
         table.push(Level {
+            refined,
             spacing,
             particles,
             error,
@@ -191,7 +245,7 @@ pub fn study(
     }
     let mut csv = CsvSeries::with_units([
         ("spacing", "m", false),
-        ("particles", "", true),
+        (refined.count_name(), "", true),
         ("error", "1", false),
         ("wall_seconds", "s", false),
         ("steps", "", true),
@@ -217,7 +271,7 @@ pub fn study(
         &out.join("convergence.png"),
         &PlotSpec {
             title: title.clone(),
-            x_label: "particle spacing dx [m]".into(),
+            x_label: refined.spacing_label().into(),
             y_label: "mean relative error [1]".into(),
             log_x: true,
             log_y: true,
@@ -252,9 +306,15 @@ pub fn study(
 
 /// The study as an aligned text table, with the observed order between levels.
 pub fn format_table(table: &[Level]) -> String {
+    let refined = table.first().map_or(Refined::Particles, |l| l.refined);
     let mut s = format!(
         "{:>12} {:>10} {:>12} {:>8} {:>10} {:>8}\n",
-        "dx [m]", "particles", "error", "order", "wall [s]", "steps"
+        refined.spacing_header(),
+        refined.count_name(),
+        "error",
+        "order",
+        "wall [s]",
+        "steps"
     );
     for (i, l) in table.iter().enumerate() {
         let order = if i > 0 {

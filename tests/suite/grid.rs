@@ -598,3 +598,190 @@ fn channel_trip_makes_the_flow_turbulent() {
         "untripped C_f {cf:?}"
     );
 }
+
+/// One `<DataArray>` of a VTK XML file read back: its attributes and its decoded values.
+struct VtkArray {
+    name: String,
+    ty: String,
+    components: usize,
+    values: Vec<f64>,
+}
+
+/// The value of attribute `key` in the opening tag `tag`.
+fn attribute(tag: &str, key: &str) -> Option<String> {
+    let at = tag.find(&format!(" {key}=\""))? + key.len() + 3;
+    Some(tag[at..at + tag[at..].find('"')?].to_string())
+}
+
+/// Every DataArray of `xml` (inline binary: base64 of a UInt64 byte count and the
+/// little-endian payload), checked against the count it declares.
+fn vtk_arrays(xml: &str) -> Vec<VtkArray> {
+    use base64::Engine;
+    let mut out = Vec::new();
+    let mut rest = xml;
+    while let Some(start) = rest.find("<DataArray ") {
+        let after = &rest[start..];
+        let open = after.find('>').expect("tag closed");
+        let tag = &after[..open];
+        let close = after.find("</DataArray>").expect("element closed");
+        assert_eq!(attribute(tag, "format").as_deref(), Some("binary"), "{tag}");
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(after[open + 1..close].trim())
+            .expect("base64 payload");
+        let len = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+        assert_eq!(len, bytes.len() - 8, "declared byte count of {tag}");
+        let ty = attribute(tag, "type").expect("type");
+        let values = match ty.as_str() {
+            "Float64" => bytes[8..]
+                .chunks_exact(8)
+                .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+                .collect(),
+            "Float32" => bytes[8..]
+                .chunks_exact(4)
+                .map(|b| f32::from_le_bytes(b.try_into().unwrap()) as f64)
+                .collect(),
+            other => panic!("unexpected type {other}"),
+        };
+        out.push(VtkArray {
+            name: attribute(tag, "Name").expect("Name"),
+            ty,
+            components: attribute(tag, "NumberOfComponents")
+                .map_or(1, |c| c.parse().expect("component count")),
+            values,
+        });
+        rest = &after[close..];
+    }
+    out
+}
+
+/// The `.vtr` frame of a grid run read back: the extents are the cell counts, the coordinates
+/// the mesh's faces (stretched z included), and the cell arrays are the fields at the frame's
+/// time, bit for bit: velocity as the mean of the two staggered faces of each cell (computed
+/// here from the raw components), pressure the cell value, vorticity and Q as the part derives
+/// them, each with one tuple per cell, x fastest.
+#[test]
+fn grid_frames_read_back_with_their_extents_and_fields() {
+    let dir = common::tempdir();
+    let mut sim = common::build(
+        CHANNEL,
+        &[
+            "output.vtk=true",
+            "run.end_time=0.3",
+            "run.output_interval=0.3",
+        ],
+        dir.path(),
+    );
+    sim.run().expect("channel run");
+    let mut frames: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with("fluid_") && n.ends_with(".vtr"))
+        .collect();
+    frames.sort();
+    assert_eq!(frames.len(), 2, "frames at t = 0 and 0.3: {frames:?}");
+    let xml = std::fs::read_to_string(dir.path().join(frames.last().unwrap())).unwrap();
+    assert!(
+        xml.contains("<VTKFile type=\"RectilinearGrid\""),
+        "{}",
+        &xml[..200]
+    );
+    assert!(xml.contains("<RectilinearGrid WholeExtent=\"0 16 0 8 0 12\">"));
+    assert!(xml.contains("<Piece Extent=\"0 16 0 8 0 12\">"));
+
+    let g = grid_part(&sim);
+    let f = &g.fluid;
+    let m = &f.mesh;
+    let [nx, ny, nz] = m.n;
+    let cells = nx * ny * nz;
+    let arrays = vtk_arrays(&xml);
+    let find = |name: &str| {
+        arrays
+            .iter()
+            .find(|a| a.name == name)
+            .unwrap_or_else(|| panic!("no array {name}"))
+    };
+    // Coordinates: the nodes of the mesh along each axis.
+    let x: Vec<f64> = (0..=nx).map(|i| i as f64 * m.dx).collect();
+    let y: Vec<f64> = (0..=ny).map(|j| j as f64 * m.dy).collect();
+    assert_eq!(find("x").values, x);
+    assert_eq!(find("y").values, y);
+    assert_eq!(find("z").values, m.zf[..=nz]);
+    assert!(m.zf[1] < m.zf[nz / 2 + 1] - m.zf[nz / 2], "z is stretched");
+
+    let mut velocity = Vec::with_capacity(3 * cells);
+    let mut pressure = Vec::with_capacity(cells);
+    for k in 1..=nz {
+        for j in 1..=ny {
+            for i in 1..=nx {
+                let n = m.idx(i, j, k);
+                velocity.push(0.5 * (f.u[n] + f.u[m.idx(i - 1, j, k)]));
+                velocity.push(0.5 * (f.v[n] + f.v[m.idx(i, j - 1, k)]));
+                velocity.push(0.5 * (f.w[n] + f.w[m.idx(i, j, k - 1)]));
+                pressure.push(f.p[n]);
+            }
+        }
+    }
+    let c = rupture::grid::derived::centred(f);
+    let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
+    for (name, components, expected) in [
+        ("velocity", 3, velocity),
+        ("pressure", 1, pressure),
+        ("vorticity", 3, flat(&c.vorticity)),
+        ("Q", 1, c.q.clone()),
+    ] {
+        let a = find(name);
+        assert_eq!(a.ty, "Float64", "{name}");
+        assert_eq!(a.components, components, "{name}");
+        assert_eq!(
+            a.values.len(),
+            components * cells,
+            "{name}: one tuple per cell"
+        );
+        assert_eq!(a.values, expected, "{name} read back");
+    }
+    // The frame is of a moving, sheared field, not of zeros.
+    assert!(find("vorticity").values.iter().any(|w| w.abs() > 0.1));
+}
+
+/// `rupture convergence` on a grid scene names its spacing and count after the grid: the
+/// table's header and convergence.csv say cells, the levels' cell counts are 16² and 32².
+#[test]
+fn grid_convergence_names_the_grid_spacing_and_cells() {
+    let out = common::tempdir();
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_rupture"))
+        .current_dir(common::root())
+        .args([
+            "convergence",
+            "inputs/taylor_green_2d.toml",
+            "--levels",
+            "2",
+            "--out",
+        ])
+        .arg(out.path())
+        .output()
+        .expect("rupture runs");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let header = stdout.lines().next().unwrap_or("");
+    assert!(
+        header.contains("Δ [m]") && header.contains("cells") && !header.contains("particles"),
+        "{stdout}"
+    );
+    let (header, rows) = rupture::output::read_csv(&out.path().join("convergence.csv")).unwrap();
+    assert_eq!(
+        header,
+        ["spacing", "cells", "error", "wall_seconds", "steps"]
+    );
+    let counts: Vec<f64> = rows.iter().map(|r| r[1]).collect();
+    assert_eq!(counts, [256.0, 1024.0]);
+    let dx = 2.0 * PI / 16.0;
+    assert!(
+        (rows[0][0] - dx).abs() < 1e-12 * dx,
+        "largest cell side {}",
+        rows[0][0]
+    );
+}
