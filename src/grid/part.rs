@@ -24,8 +24,8 @@ pub const LOG_B: f64 = 5.2;
 
 /// Cell-updates per second (cells × RK3 steps / s) for the cost estimate of `rupture check`:
 /// `rupture bench --grid` on 288 × 144 × 108 cells, 2 threads, on the project's 2-core
-/// machine shared with other jobs (load average 13); an idle machine is faster.
-pub const GRID_RATE: f64 = 1.5e6;
+/// machine shared with other jobs (load average 14: 3.4e6); an idle machine is faster.
+pub const GRID_RATE: f64 = 3.4e6;
 
 pub struct GridPart {
     name: String,
