@@ -558,6 +558,9 @@ fn plan_text(scene: &scene::Scene, estimate: &scene::budget::Estimate, sim: &Sim
             );
         }
     }
+    for note in rupture::sph::build::lattice_notes(scene) {
+        let _ = writeln!(s, "  {note}");
+    }
     for it in &scene.interactions {
         match it {
             scene::schema::Interaction::Gravity(g) => {

@@ -306,7 +306,7 @@ impl Part for GridPart {
             kind: "grid".into(),
             count: m.cells(),
             detail: format!(
-                "MAC grid {}×{}×{} of {}×{}×{} m, Δx {:.3e}, Δy {:.3e}, Δz {:.3e}–{:.3e} m; \
+                "MAC grid {}×{}×{} of {:.4}×{:.4}×{:.4} m, Δx {:.3e}, Δy {:.3e}, Δz {:.3e}–{:.3e} m; \
                  ν = {:.4e} m²/s; x periodic, y {y}, z walls; {forcing}; \
                  RK3 + FFT/tridiagonal Poisson; per step 3 sub-stages and 3 solves, about \
                  {:.2} s at {GRID_RATE:.1e} cell-updates/s",

@@ -194,6 +194,15 @@ pub fn read_csv(path: &Path) -> io::Result<(Vec<String>, Vec<Vec<f64>>)> {
     Ok((names, rows))
 }
 
+/// The unit of a header cell: `time [s]` → `s`; none without a bracket.
+pub fn column_unit(cell: &str) -> Option<&str> {
+    let cell = cell.trim();
+    match cell.strip_suffix(']').and_then(|c| c.rsplit_once(" [")) {
+        Some((name, unit)) if !name.is_empty() => Some(unit),
+        _ => None,
+    }
+}
+
 /// A header cell without its unit: `time [s]` → `time`; a cell without a bracket is kept.
 pub fn column_name(cell: &str) -> &str {
     let cell = cell.trim();

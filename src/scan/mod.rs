@@ -554,8 +554,33 @@ impl Scan {
             .collect()
     }
 
+    /// Units of the probe and global columns, from the header of the first finished point's
+    /// CSV files (`centre.z [m]`).
+    fn column_units(&self) -> Vec<(String, String)> {
+        let Some(i) = (0..self.points.len()).find(|&i| matches!(self.status(i), Status::Done))
+        else {
+            return Vec::new();
+        };
+        let dir = self.point_dir(i);
+        let mut out = Vec::new();
+        for file in ["probes.csv", "globals.csv"] {
+            let Ok(text) = std::fs::read_to_string(dir.join(file)) else {
+                continue;
+            };
+            let head = text.lines().next().unwrap_or("");
+            for cell in head.split(',') {
+                if let Some(u) = crate::output::csv::column_unit(cell) {
+                    let name = crate::output::csv::column_name(cell);
+                    out.push((name.to_string(), u.to_string()));
+                }
+            }
+        }
+        out
+    }
+
     fn plot(&self, names: &[String], rows: &[(Vec<String>, Vec<f64>)]) -> Result<()> {
         let axes = &self.file.axes;
+        let units = self.column_units();
         let numeric = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
         if axes[0].values.iter().any(|v| numeric(v).is_none()) {
             return Ok(()); // a non-numeric first axis has no x to plot against
@@ -569,7 +594,7 @@ impl Scan {
                     let label = self.points[r]
                         .iter()
                         .skip(1)
-                        .cloned()
+                        .map(|s| human_setting(s))
                         .collect::<Vec<_>>()
                         .join(", ");
                     let points = (0..n0)
@@ -603,12 +628,13 @@ impl Scan {
                     }
                 })
                 .collect();
+            let y_label = human_column_with(name, &units);
             plot_png(
                 &self.out.join(format!("{file}.png")),
                 &PlotSpec {
-                    title: format!("{} against {}", human_column(name), human_key(&axes[0].key)),
+                    title: format!("{y_label} against {}", human_key(&axes[0].key)),
                     x_label: human_key(&axes[0].key),
-                    y_label: human_column(name),
+                    y_label,
                     log_x: false,
                     log_y: false,
                     series,
@@ -644,6 +670,32 @@ pub fn human_key(path: &str) -> String {
     match unit {
         Some(u) => format!("{words} [{u}]"),
         None => words,
+    }
+}
+
+/// A `--set` of a scan point as a legend entry: `part.2.thickness=0.001` → `thickness 0.001 m`.
+pub fn human_setting(set: &str) -> String {
+    let Some((key, value)) = set.split_once('=') else {
+        return set.to_string();
+    };
+    let label = human_key(key);
+    match label.strip_suffix(']').and_then(|l| l.rsplit_once(" [")) {
+        Some((words, unit)) => format!("{words} {value} {unit}"),
+        None => format!("{label} {value}"),
+    }
+}
+
+/// [`human_column`], the unit taken from the points' CSV headers (`units`: column, unit)
+/// where the column's suffix does not tell it; a time of a maximum is in s whatever the column.
+fn human_column_with(name: &str, units: &[(String, String)]) -> String {
+    let text = human_column(name);
+    if text.ends_with(']') {
+        return text;
+    }
+    let (column, _) = name.rsplit_once('.').unwrap_or((name, ""));
+    match units.iter().find(|(c, _)| c == column) {
+        Some((_, u)) if u != "1" => format!("{text} [{u}]"),
+        _ => text,
     }
 }
 

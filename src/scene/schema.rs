@@ -68,6 +68,13 @@ impl Axis {
     }
 }
 
+impl std::fmt::Display for Axis {
+    /// The scene's word: `x`, `y`, `z`.
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(["x", "y", "z"][self.index()])
+    }
+}
+
 /// A face of a box: `"-x"`, `"+y"`, ...
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 pub enum Face {
@@ -96,6 +103,14 @@ impl Face {
             Face::MinusZ => (2, 0),
             Face::PlusZ => (2, 1),
         }
+    }
+}
+
+impl std::fmt::Display for Face {
+    /// The scene's word: `-x`, `+y`, ...
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        let (axis, side) = self.axis_side();
+        write!(f, "{}{}", ["-", "+"][side], ["x", "y", "z"][axis])
     }
 }
 
@@ -423,6 +438,18 @@ pub enum ShellBoundary {
     SimplySupportedHard,
     /// Nothing fixed.
     Free,
+}
+
+impl std::fmt::Display for ShellBoundary {
+    /// The scene's word: `clamped`, `simply_supported`, ...
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            ShellBoundary::Clamped => "clamped",
+            ShellBoundary::SimplySupported => "simply_supported",
+            ShellBoundary::SimplySupportedHard => "simply_supported_hard",
+            ShellBoundary::Free => "free",
+        })
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]

@@ -56,6 +56,18 @@ pub enum Erosion {
     MinStep(f64),
 }
 
+impl std::fmt::Display for Erosion {
+    /// As the scene's `erosion` key reads.
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Erosion::Never => f.write_str("no erosion"),
+            Erosion::AllPoints => f.write_str("erosion = \"all_points\""),
+            Erosion::Fraction(x) => write!(f, "erosion = {{ fraction = {x} }}"),
+            Erosion::MinStep(t) => write!(f, "erosion = {{ min_step = {t:e} s }}"),
+        }
+    }
+}
+
 /// At the 2 × 2 Gauss points of the bilinear quad `x` over [−1, 1]² (weights 1): the shape
 /// functions N_a and the area vector x_ξ × x_η.
 fn gauss_area_vectors(x: &[V3; 4]) -> [([f64; 4], V3); 4] {
@@ -1254,7 +1266,7 @@ impl Part for ShellPart {
             kind: "shell".into(),
             count: self.quads.len(),
             detail: format!(
-                "{} of {}, {} nodes, h = {} m, {} × {} Gauss points, {}, {:?} edges, {} nodes supported, {} loaded, erosion {:?}, step {:.3e} s",
+                "{} of {}, {} nodes, h = {} m, {} × {} Gauss points, {}, boundary = \"{}\", {} nodes supported, {} loaded, {}, step {:.3e} s",
                 self.mesh_label,
                 self.formulation.describe(),
                 self.x.len(),

@@ -20,6 +20,53 @@ pub fn build(scene: &Scene) -> Option<Box<dyn Part>> {
     })
 }
 
+/// Lines for the plan where a box of particles (a liquid block, a tank's inner box, a wall
+/// block) is not a whole number of spacings along an axis: the lattice holds round(L/dx)
+/// particles, so the box the particles fill differs from the one given.
+pub fn lattice_notes(scene: &Scene) -> Vec<String> {
+    let Some(sph) = &scene.sph else {
+        return Vec::new();
+    };
+    let dx = sph.spacing;
+    let d = scene.run.dimension.clamp(2, 3);
+    let mut out = Vec::new();
+    for p in &scene.parts {
+        let (name, what, b) = match p {
+            ScenePart::Sph(sp) => (&sp.name, "the region box", &sp.region.box_),
+            ScenePart::Walls(w) => match (&w.tank, &w.block) {
+                (Some(t), _) => (&w.name, "the tank's inner box", t),
+                (None, Some(b)) => (&w.name, "the block", b),
+                (None, None) => continue,
+            },
+            _ => continue,
+        };
+        let len: Vec<f64> = (0..d).map(|k| b.max[k] - b.min[k]).collect();
+        let filled: Vec<f64> = len
+            .iter()
+            .map(|&l| lattice::count(l, dx) as f64 * dx)
+            .collect();
+        let off = len
+            .iter()
+            .zip(&filled)
+            .any(|(&l, &f)| (f - l).abs() > 1e-9 * l.abs().max(dx));
+        if off {
+            let join = |v: &[f64]| {
+                v.iter()
+                    .map(|x| format!("{}", (x * 1e6).round() / 1e6))
+                    .collect::<Vec<_>>()
+                    .join(" × ")
+            };
+            out.push(format!(
+                "note: `{name}`: {what} is {} m, its particles fill {} m from the min corner \
+                 (whole spacings of {dx} m); give sizes in multiples of sph.spacing to keep them",
+                join(&len),
+                join(&filled)
+            ));
+        }
+    }
+    out
+}
+
 fn arr<const D: usize>(v: &[f64]) -> [f64; D] {
     let mut a = [0.0; D];
     a.copy_from_slice(&v[..D]);

@@ -157,6 +157,47 @@ fn check_prints_the_plan() {
     stable_step(&stdout);
 }
 
+/// The plan speaks the scene's words: the shell's `boundary` and `erosion` as written in the
+/// scene, no Rust names of the model's types.
+#[test]
+fn plan_of_a_shell_uses_scene_words() {
+    let stdout = rupture_ok(&[os("check"), os("inputs/plate_pressure.toml")]);
+    assert!(
+        stdout.contains("boundary = \"clamped\"") && stdout.contains("erosion = \"all_points\""),
+        "{stdout}"
+    );
+    for rust in ["Clamped", "AllPoints", "Never", "MinStep", "Fraction("] {
+        assert!(!stdout.contains(rust), "`{rust}` in the plan:\n{stdout}");
+    }
+}
+
+/// A box that is not a whole number of spacings is filled to round(L/dx) spacings; the plan
+/// says so with the size the particles fill (1.61 m at 15 mm: 107 spacings, 1.605 m).
+#[test]
+fn plan_says_when_a_box_is_rounded_to_the_lattice() {
+    let stdout = rupture_ok(&[
+        os("check"),
+        os("inputs/dam_break_2d.toml"),
+        os("--set"),
+        os("sph.spacing=0.015"),
+        os("--set"),
+        os("part[1].tank.max=[1.61, 3.0]"),
+    ]);
+    let note = stdout
+        .lines()
+        .find(|l| l.contains("note: `tank`"))
+        .unwrap_or_else(|| panic!("no note on the tank:\n{stdout}"));
+    assert!(
+        note.contains("1.61 × 3 m") && note.contains("1.605 × 3 m"),
+        "{note}"
+    );
+    // The column (1 × 2 m) is a whole number of 15 mm spacings in neither direction either.
+    assert!(stdout.contains("note: `column`"), "{stdout}");
+    // At the scene's own 20 mm every box fits: no note.
+    let stdout = rupture_ok(&[os("check"), os("inputs/dam_break_2d.toml")]);
+    assert!(!stdout.contains("note:"), "{stdout}");
+}
+
 /// `rupture convergence` runs the levels coarse to fine and writes the table and both plots.
 #[test]
 #[cfg_attr(
