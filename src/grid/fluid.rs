@@ -27,6 +27,9 @@ pub const RK3: [(f64, f64); 3] = [
 /// Largest Courant number of the CaNS rule (its RK3 stability bound is √3 at cfl 1).
 pub const CFL_MAX: f64 = 0.95;
 
+/// Padded mesh fields of a fluid: u, v, w, p, the tendencies of two sub-stages (3 each), rhs.
+const FIELDS: usize = 11;
+
 /// What drives the flow along x.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Forcing {
@@ -111,7 +114,22 @@ impl Fluid {
 
     /// Bytes held by the fields and the solver.
     pub fn memory_bytes(&self) -> usize {
-        12 * self.mesh.len() * 8 + self.poisson.memory_bytes()
+        FIELDS * self.mesh.len() * 8 + self.poisson.memory_bytes()
+    }
+
+    /// [`Fluid::memory_bytes`] of a grid of `cells` before it is built, in floating point (the
+    /// memory guard's estimate): the padded fields and the Poisson solver's spectra and pivots.
+    pub fn state_bytes(cells: [f64; 3]) -> f64 {
+        let [nx, ny, nz] = cells;
+        let padded = (nx + 2.0) * (ny + 2.0) * (nz + 2.0);
+        FIELDS as f64 * padded * 8.0
+            + Poisson::bytes_per_mode() * (nx / 2.0 + 1.0).floor() * ny * nz
+    }
+
+    /// Bytes of [`Fluid::state`] (u, v, w, p: what a checkpoint keeps) of a grid of `cells`.
+    pub fn saved_bytes(cells: [f64; 3]) -> f64 {
+        let [nx, ny, nz] = cells;
+        4.0 * (nx + 2.0) * (ny + 2.0) * (nz + 2.0) * 8.0
     }
 
     /// Sets the velocity from f(x, y, z) → (u, v, w) sampled at the staggered points, then

@@ -128,6 +128,11 @@ impl Poisson {
         self.work.len() * 16 + self.inv_pivot.len() * 8
     }
 
+    /// Bytes per Fourier mode and plane: a complex work entry and a real pivot.
+    pub fn bytes_per_mode() -> f64 {
+        24.0
+    }
+
     /// Solves ∇²φ = f; `rhs` and `phi` are padded mesh fields (interior read / written; the
     /// mean of φ is zero). The mean of f must vanish up to round-off (a compatible source).
     pub fn solve(&mut self, m: &Mesh, rhs: &[f64], phi: &mut [f64]) {

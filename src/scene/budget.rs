@@ -12,6 +12,7 @@ use super::keypath::KeyPath;
 use super::load::{SceneError, Source};
 use super::schema::*;
 use crate::geom::cells::REACH;
+use crate::sim::STEPS_MAX;
 
 /// One item of the estimate: the key that sets its size, what it is, how many, how much.
 #[derive(Debug, Clone)]
@@ -63,10 +64,17 @@ pub const ITEMS_MAX: f64 = 2.0e9;
 /// reserved larger, but untouched pages are not resident.
 const FRAME_BYTES_PER_POINT: f64 = 300.0;
 
+/// Resident bytes per cell while a grid frame is written (`GridPart::write_grid`): the
+/// cell-centred velocity, vorticity, Q and pressure (64 bytes) and their base64 text (4/3 of
+/// that) in the XML document (146 bytes measured on `inputs/turbulent_channel.toml`).
+const GRID_FRAME_BYTES_PER_CELL: f64 = 64.0 * (1.0 + 4.0 / 3.0);
+
 /// The estimate of a validated scene (its sizes finite and positive).
 pub fn estimate(s: &Scene) -> Estimate {
     let mut demands = Vec::new();
     let mut frame_points = 0.0f64;
+    let mut grid_cells = 0.0f64;
+    let mut grid_unsaved = 0.0f64;
     if let Some(sph) = &s.sph {
         sph_demands(s, sph, &mut demands);
         frame_points = demands
@@ -80,18 +88,25 @@ pub fn estimate(s: &Scene) -> Estimate {
         match p {
             Part::Shell(sh) => demands.push(shell_demand(s, &path, sh)),
             Part::Peri(pp) => demands.push(peri_demand(&path, pp)),
+            Part::GridFluid(g) => {
+                let d = grid_demand(&path, g);
+                grid_cells += d.items;
+                // A checkpoint holds the velocities and the pressure, not the work arrays.
+                grid_unsaved += d.bytes - crate::grid::fluid::Fluid::saved_bytes(grid_cells_of(g));
+                demands.push(d);
+            }
             _ => {}
         }
     }
     let state: f64 = demands.iter().map(|d| d.bytes).sum();
     let frame = if s.output.vtk {
-        frame_points * FRAME_BYTES_PER_POINT
+        frame_points * FRAME_BYTES_PER_POINT + grid_cells * GRID_FRAME_BYTES_PER_CELL
     } else {
         0.0
     };
     // A checkpoint holds a copy of the state and its encoding.
     let checkpoint = if s.run.checkpoint_interval.is_some() {
-        2.0 * state
+        2.0 * (state - grid_unsaved)
     } else {
         0.0
     };
@@ -100,6 +115,73 @@ pub fn estimate(s: &Scene) -> Estimate {
         base: resident_bytes().unwrap_or(0.0) + RUNTIME_BYTES,
         transient: frame.max(checkpoint),
     }
+}
+
+/// Upper bounds of the stable step that a scene's numbers give before anything is built, with
+/// the key that sets each: the acoustic and viscous limits of SPH (the particles' speeds and
+/// accelerations only shorten the step) and the diffusive limit of a grid fluid on its
+/// unstretched spacing (stretching and the flow only shorten it).
+fn step_bounds(s: &Scene) -> Vec<(f64, KeyPath)> {
+    let mut out = Vec::new();
+    if let Some(sph) = &s.sph {
+        let h = sph.smoothing_ratio * sph.spacing;
+        let liquids = s.parts.iter().filter_map(|p| match p {
+            Part::Sph(sp) => match s.material(&sp.material) {
+                Some(Material::Liquid(l)) => Some(l),
+                _ => None,
+            },
+            _ => None,
+        });
+        let (c, nu) = liquids.fold((0.0f64, 0.0f64), |(c, nu), l| {
+            (c.max(l.sound_speed), nu.max(l.viscosity.unwrap_or(0.0)))
+        });
+        let spacing = KeyPath::default().key("sph").key("spacing");
+        if c > 0.0 {
+            out.push((s.run.cfl * h / c, spacing.clone()));
+        }
+        if nu > 0.0 {
+            out.push((0.125 * h * h / nu, spacing));
+        }
+    }
+    for (i, p) in s.parts.iter().enumerate() {
+        if let Part::GridFluid(g) = p
+            && g.cells.len() == 3
+            && g.size.len() == 3
+        {
+            let nu = crate::grid::part::config(g).nu;
+            let h = (0..3)
+                .map(|k| g.size[k] / g.cells[k] as f64)
+                .fold(f64::INFINITY, f64::min);
+            let path = KeyPath::default().key("part").index(i).key("cells");
+            out.push((g.cfl * 1.65 / 12.0 * h * h / nu, path));
+        }
+    }
+    out
+}
+
+/// Refuses a scene whose end time is more than [`STEPS_MAX`] steps away by the bounds of
+/// [`step_bounds`], before any particle is made (the built model checks its actual step).
+pub fn guard_steps(src: &Source, s: &Scene) -> Result<(), SceneError> {
+    let Some((dt, key)) = step_bounds(s)
+        .into_iter()
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+    else {
+        return Ok(());
+    };
+    let steps = s.run.end_time / dt;
+    if steps <= STEPS_MAX {
+        return Ok(());
+    }
+    Err(src.error_related(
+        &KeyPath::default().key("run").key("end_time"),
+        std::slice::from_ref(&key),
+        format!(
+            "{} s takes at least {steps:.3e} steps (the stable step is at most \
+             {dt:.3e} s, set by {key}), more than {STEPS_MAX:e}",
+            s.run.end_time
+        ),
+        "shorten run.end_time (and restart to go on), or coarsen the resolution that sets the step",
+    ))
 }
 
 /// Refuses a scene whose estimate exceeds `run.max_memory` or the memory available now,
@@ -136,6 +218,7 @@ pub fn guard(src: &Source, s: &Scene) -> Result<Estimate, SceneError> {
             "coarsen the resolution or shrink the part; run.max_memory = <bytes> sets the limit",
         ));
     }
+    guard_steps(src, s)?;
     Ok(e)
 }
 
@@ -343,6 +426,22 @@ fn sph_demands(s: &Scene, sph: &Sph, out: &mut Vec<Demand>) {
         items: cells,
         bytes: cells * 16.0,
     });
+}
+
+fn grid_cells_of(g: &GridFluidPart) -> [f64; 3] {
+    let c = |k: usize| g.cells.get(k).copied().unwrap_or(0) as f64;
+    [c(0), c(1), c(2)]
+}
+
+pub fn grid_demand(path: &KeyPath, g: &GridFluidPart) -> Demand {
+    let cells = grid_cells_of(g);
+    Demand {
+        path: path.key("cells"),
+        related: vec![path.clone()],
+        what: "grid cells".into(),
+        items: cells.iter().product(),
+        bytes: crate::grid::fluid::Fluid::state_bytes(cells),
+    }
 }
 
 pub fn shell_demand(s: &Scene, path: &KeyPath, sh: &ShellPart) -> Demand {

@@ -105,7 +105,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
         if a.index() >= dim {
             return Err(src.error(
                 &run.key("periodic").index(i),
-                format!("axis {a:?} does not exist in {dim}-D"),
+                format!("axis `{a}` does not exist in {dim}-D"),
                 "list only axes of the scene's dimension",
             ));
         }
@@ -116,7 +116,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 return Err(src.error(
                     &run.key("domain").key("max").index(k),
                     format!(
-                        "the period along {a:?} ({} m) is shorter than three kernel supports (3 × 2h = {:.4} m)",
+                        "the period along {a} ({} m) is shorter than three kernel supports (3 × 2h = {:.4} m)",
                         d.max[k] - d.min[k],
                         3.0 * support
                     ),
@@ -225,6 +225,8 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
     }
     if let Some(sph) = &s.sph {
         let p = root.key("sph");
+        // No length floor here: a tiny spacing is refused by the memory guard, which names
+        // the particle count it would give.
         positive(
             src,
             &p.key("spacing"),
@@ -265,6 +267,24 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 "not a finite pressure",
                 "give the pressure floor in Pa, e.g. 0.0",
             ));
+        }
+        // A floor above a block's starting pressure lifts the whole block to it: a pressure
+        // the liquid never had, whose forces on the walls can shrink the step to zero.
+        if let Some(pc) = sph.cavitation_pressure {
+            let lowest = s.parts.iter().find_map(|p| match p {
+                Part::Sph(sp) if sp.initial_pressure < pc => Some(sp),
+                _ => None,
+            });
+            if let Some(sp) = lowest {
+                return Err(src.error(
+                    &p.key("cavitation_pressure"),
+                    format!(
+                        "the floor {pc} Pa is above the starting pressure {} Pa of part `{}`",
+                        sp.initial_pressure, sp.name
+                    ),
+                    "give a floor at or below every liquid block's initial_pressure, e.g. 0.0",
+                ));
+            }
         }
     }
 
@@ -347,7 +367,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     if f.axis_side().0 >= dim {
                         return Err(src.error(
                             &p.key("open").index(k),
-                            format!("face {f:?} does not exist in {dim}-D"),
+                            format!("face `{f}` does not exist in {dim}-D"),
                             "list faces of the scene's dimension",
                         ));
                     }
@@ -495,7 +515,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 if f.axis.index() >= dim {
                     return Err(src.error(
                         &p.key("axis"),
-                        format!("axis {:?} does not exist in {dim}-D", f.axis),
+                        format!("axis `{}` does not exist in {dim}-D", f.axis),
                         "use x or y (or z in 3-D)",
                     ));
                 }
@@ -548,6 +568,9 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
         }
     }
 
+    if let Some(d) = &s.run.domain {
+        liquid_inside_domain(src, s, d)?;
+    }
     super::budget::guard(src, s)?;
     for (i, r) in s.references.iter().enumerate() {
         let p = root.key("reference").index(i);
@@ -622,7 +645,7 @@ fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<()
         )?,
         _ => {}
     }
-    positive(
+    length(
         src,
         &p.key("thickness"),
         sh.thickness,
@@ -755,7 +778,7 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
         vector(src, &rp.key("origin"), &r.origin, 3)?;
         vector(src, &rp.key("size"), &r.size, 2)?;
         for k in 0..2 {
-            positive(
+            length(
                 src,
                 &rp.key("size").index(k),
                 r.size[k],
@@ -773,7 +796,7 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
     if let Some(c) = &m.circle {
         let cp = mp.key("circle");
         vector(src, &cp.key("centre"), &c.centre, 3)?;
-        positive(src, &cp.key("radius"), c.radius, "the radius in m")?;
+        length(src, &cp.key("radius"), c.radius, "the radius in m")?;
         if c.cells.len() != 2 || c.cells.contains(&0) {
             return Err(src.error(
                 &cp.key("cells"),
@@ -788,7 +811,7 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
         vector(src, &cp.key("origin"), &c.origin, 3)?;
         vector(src, &cp.key("size"), &c.size, 3)?;
         for k in 0..3 {
-            positive(
+            length(
                 src,
                 &cp.key("size").index(k),
                 c.size[k],
@@ -1189,11 +1212,69 @@ fn duplicate_interaction(src: &Source, s: &Scene, i: usize, p: &KeyPath) -> Resu
     Ok(())
 }
 
+/// Every liquid block starts inside `run.domain` (a particle outside it stops the run at
+/// step 0).
+fn liquid_inside_domain(src: &Source, s: &Scene, d: &BoxSpec) -> Result<(), SceneError> {
+    let dim = s.run.dimension;
+    for p in &s.parts {
+        let Part::Sph(sp) = p else { continue };
+        let b = &sp.region.box_;
+        for k in 0..dim {
+            let tol = 1e-9 * (d.max[k] - d.min[k]);
+            let (side, bad) = if b.min[k] < d.min[k] - tol {
+                ("min", true)
+            } else {
+                ("max", b.max[k] > d.max[k] + tol)
+            };
+            if bad {
+                return Err(src.error(
+                    &KeyPath::default()
+                        .key("run")
+                        .key("domain")
+                        .key(side)
+                        .index(k),
+                    format!(
+                        "the domain [{}, {}] m along {} does not hold part `{}` ([{}, {}] m)",
+                        d.min[k],
+                        d.max[k],
+                        ["x", "y", "z"][k],
+                        sp.name,
+                        b.min[k],
+                        b.max[k]
+                    ),
+                    "enlarge run.domain to hold every liquid block (or remove it: the default \
+                     domain holds every particle)",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
         Err(src.error(path, format!("{v} must be positive"), fix))
+    }
+}
+
+/// Shortest and longest length a scene may give [m]: below a nanometre no continuum model
+/// holds (and squares and cubes of lengths lose their precision long before f64 underflows),
+/// beyond 1e9 m no particle, element or cell count fits.
+pub const LENGTH_MIN: f64 = 1e-9;
+pub const LENGTH_MAX: f64 = 1e9;
+
+fn length(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
+    positive(src, path, v, fix)?;
+    if (LENGTH_MIN..=LENGTH_MAX).contains(&v) {
+        Ok(())
+    } else {
+        Err(src.error(
+            path,
+            format!("{v} m is outside [{LENGTH_MIN:e}, {LENGTH_MAX:e}] m"),
+            fix,
+        ))
     }
 }
 
@@ -1353,7 +1434,7 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
             ));
         }
     } else {
-        positive(
+        length(
             src,
             &p.key("thickness"),
             pp.thickness,
@@ -1384,14 +1465,14 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
             let rp = lp.key("rectangle");
             vector(src, &rp.key("origin"), &r.origin, 3)?;
             vector(src, &rp.key("size"), &r.size, 2)?;
-            positive(
+            length(
                 src,
                 &rp.key("spacing"),
                 r.spacing,
                 "the particle spacing in m",
             )?;
             for k in 0..2 {
-                positive(
+                length(
                     src,
                     &rp.key("size").index(k),
                     r.size[k],
@@ -1403,13 +1484,13 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
         (None, Some(d), None) => {
             let dp = lp.key("disc");
             vector(src, &dp.key("centre"), &d.centre, 3)?;
-            positive(
+            length(
                 src,
                 &dp.key("spacing"),
                 d.spacing,
                 "the particle spacing in m",
             )?;
-            positive(src, &dp.key("radius"), d.radius, "the disc radius in m")?;
+            length(src, &dp.key("radius"), d.radius, "the disc radius in m")?;
             min_cells(d.radius, d.spacing, dp.key("radius"))?;
         }
         (None, None, Some(b)) => {
@@ -1423,7 +1504,7 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
                 },
                 3,
             )?;
-            positive(
+            length(
                 src,
                 &bp.key("spacing"),
                 b.spacing,
@@ -1580,7 +1661,7 @@ fn grid_part(src: &Source, s: &Scene, p: &KeyPath, g: &GridFluidPart) -> Result<
     }
     vector(src, &p.key("size"), &g.size, 3)?;
     for (k, &l) in g.size.iter().enumerate() {
-        positive(src, &p.key("size").index(k), l, "the domain length in m")?;
+        length(src, &p.key("size").index(k), l, "the domain length in m")?;
     }
     if !(g.stretching.is_finite() && (0.0..=5.0).contains(&g.stretching)) {
         return Err(src.error(
@@ -1610,7 +1691,16 @@ fn grid_part(src: &Source, s: &Scene, p: &KeyPath, g: &GridFluidPart) -> Result<
                 r.velocity,
                 "its velocity scale in m/s",
             )?;
-            positive(src, &rp.key("length"), r.length, "its length scale in m")?;
+            length(src, &rp.key("length"), r.length, "its length scale in m")?;
+            // Each factor in range, the quotient may still overflow (Re = 5e-324).
+            let nu = r.velocity * r.length / r.value;
+            if !(nu.is_finite() && nu > 0.0) {
+                return Err(src.error(
+                    &rp.key("value"),
+                    format!("the viscosity U L / Re = {nu:e} m²/s is not a finite positive number"),
+                    "give a Reynolds number of the flow, e.g. 5600",
+                ));
+            }
         }
         _ => {
             return Err(src.error(

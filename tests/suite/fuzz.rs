@@ -241,6 +241,8 @@ struct Tally {
     unlocated: usize,
     /// The first bad cases, to reproduce.
     bad: Vec<String>,
+    /// One line per bad case: what, which case, the first line of its error.
+    lines: Vec<String>,
 }
 
 /// Memory the guard works to in these cases, and the address-space limit of the child: an
@@ -338,6 +340,10 @@ fn run_case(dir: &Path, n: usize, case: &Case, t: &mut Tally) {
             "unlocated or unclean error"
         }
     };
+    t.lines.push(format!(
+        "{what}: case {n}: {}",
+        stderr.lines().next().unwrap_or("(no message)")
+    ));
     if t.bad.len() < 5 {
         t.bad.push(format!(
             "{what}: case {n}, --set {:?}\n--- scene ---\n{}\n--- stderr ---\n{}",
@@ -401,7 +407,8 @@ fn assert_clean(t: &Tally) {
     );
     assert!(
         t.panics + t.aborts + t.hangs + t.unlocated == 0,
-        "{t:?}\n\n{}",
+        "{}\n\n{}",
+        t.lines.join("\n"),
         t.bad.join("\n\n")
     );
     // The mutator must reach both outcomes, or it tests nothing.

@@ -130,6 +130,75 @@ fn nonsense_that_passed_is_refused() {
     assert!(e.message.contains("no part"), "{e}");
 }
 
+/// Found by the long fuzzer run: numbers each in range whose combination stopped the run at
+/// step 0 without a location.
+#[test]
+fn combinations_that_stopped_at_step_0_are_refused() {
+    // A domain that does not hold the liquid: every particle "left" it at step 0.
+    refused(
+        DAM,
+        &["run.domain.max=[-0.0, 6.0]"],
+        "run.domain.max[0]",
+        "does not hold part `column`",
+    );
+    // Lengths below a nanometre: a stable step of 0 or inf.
+    refused(
+        "inputs/circular_membrane.toml",
+        &["part[0].mesh.circle.radius=1e-300"],
+        "part[0].mesh.circle.radius",
+        "outside [1e-9",
+    );
+    refused(
+        "inputs/taylor_green_2d.toml",
+        &["part[0].size=[6.283185307179586, 6.283185307179586, 1e-300]"],
+        "part[0].size[2]",
+        "outside [1e-9",
+    );
+    // A pressure floor far above the liquid's pressure: a stable step of 0.
+    refused(
+        DAM,
+        &["sph.cavitation_pressure=1e300"],
+        "sph.cavitation_pressure",
+        "above the starting pressure",
+    );
+    // Re = 5e-324: U L / Re overflows to an infinite viscosity.
+    refused(
+        "inputs/turbulent_channel.toml",
+        &["part[0].reynolds.value=5e-324"],
+        "part[0].reynolds.value",
+        "not a finite positive",
+    );
+}
+
+/// The step count is refused from the scene's numbers, before any particle is made: a step
+/// bound of cfl h / c0 for the dam break's 20 mm particles against an end time of 1e9 s.
+#[test]
+fn too_many_steps_are_refused_before_the_build() {
+    let shown = refused(
+        DAM,
+        &[
+            "run.output_interval=1e8",
+            "run.probe_interval=1e8",
+            "run.end_time=1e9",
+        ],
+        "run.end_time",
+        "at least",
+    );
+    assert!(shown.contains("sph.spacing"), "{shown}");
+    // A grid fluid: the diffusive bound of the channel's cells.
+    refused(
+        "inputs/turbulent_channel.toml",
+        &[
+            "run.output_interval=1e8",
+            "run.probe_interval=1e8",
+            "run.checkpoint_interval=1e8",
+            "run.end_time=1e9",
+        ],
+        "run.end_time",
+        "part[0].cells",
+    );
+}
+
 #[test]
 fn duplicate_interactions_are_refused() {
     let text = std::fs::read_to_string(common::root().join(DAM)).unwrap();
@@ -452,7 +521,7 @@ fn memory_estimate_matches_the_peak() {
     let mut report = Vec::new();
     for scene in &scenes {
         let name = scene.file_stem().unwrap().to_string_lossy().into_owned();
-        // The estimate models SPH, walls, shell and peri parts; other kinds are not in it yet.
+        // The estimate models SPH, walls, shell, peri and grid parts; other kinds not yet.
         let table: toml::Table = toml::from_str(&std::fs::read_to_string(scene).unwrap()).unwrap();
         let kinds: Vec<String> = table
             .get("part")
@@ -465,7 +534,7 @@ fn memory_estimate_matches_the_peak() {
             .unwrap_or_default();
         if let Some(k) = kinds
             .iter()
-            .find(|k| !["sph", "walls", "shell", "peri"].contains(&k.as_str()))
+            .find(|k| !["sph", "walls", "shell", "peri", "grid_fluid"].contains(&k.as_str()))
         {
             report.push(format!("{name}: not estimated (part kind `{k}`)"));
             continue;
