@@ -75,6 +75,18 @@ pub fn study(
     // What a level refines: the SPH spacing and every generated shell mesh (rectangle, or
     // disc with its core quads' size radius/n), together.
     let sph_spacing = base.sph.as_ref().map(|s| s.spacing);
+    // What the level's size is and what it counts, in the order the size is chosen below.
+    let sizes = if sph_spacing.is_some() {
+        ("particle spacing dx [m]", "particles")
+    } else if base
+        .parts
+        .iter()
+        .any(|p| matches!(p, scene::schema::Part::Shell(_)))
+    {
+        ("element size h [m]", "elements")
+    } else {
+        ("largest cell size Δx [m]", "cells")
+    };
     let shells: Vec<(usize, &str, [usize; 2], f64)> = base
         .parts
         .iter()
@@ -161,7 +173,7 @@ pub fn study(
         let mut sim = scene::build(&scene, dir);
         let particles = sim.item_count();
         if verbose {
-            eprintln!("level dx = {spacing:.4e} m: {particles} particles/elements");
+            eprintln!("level dx = {spacing:.4e} m: {particles} {}", sizes.1);
         }
         let started = Instant::now();
         let summary = sim
@@ -217,7 +229,7 @@ pub fn study(
         &out.join("convergence.png"),
         &PlotSpec {
             title: title.clone(),
-            x_label: "particle spacing dx [m]".into(),
+            x_label: sizes.0.into(),
             y_label: "mean relative error [1]".into(),
             log_x: true,
             log_y: true,

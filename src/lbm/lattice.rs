@@ -398,9 +398,22 @@ impl Lattice {
         self.geo.ny
     }
 
-    /// Bytes held by the populations and masks.
+    /// Bytes held by the populations and masks (and the partially saturated nodes).
     pub fn memory_bytes(&self) -> usize {
-        (self.f.len() + self.g.len()) * 8 + self.geo.solid.len() + self.geo.plain.len()
+        let psm = self.geo.psm.as_ref().map_or(0, |p| {
+            p.fraction.len() * 8 + p.velocity.len() * 16 + self.exchange.len() * 16
+        });
+        (self.f.len() + self.g.len()) * 8 + self.geo.solid.len() + self.geo.plain.len() + psm
+    }
+
+    /// [`Lattice::memory_bytes`] of an `nx` × `ny` lattice before it is built, in floating
+    /// point (the memory guard's estimate for a scene part): two populations of Q values per
+    /// node, the solid mask, the row flags, and with `psm` the solid fraction, solid velocity
+    /// and exchanged momentum of every node.
+    pub fn state_bytes(nx: f64, ny: f64, psm: bool) -> f64 {
+        let n = nx * ny;
+        let psm = if psm { n * (8.0 + 16.0 + 16.0) } else { 0.0 };
+        2.0 * Q as f64 * n * 8.0 + n + ny + psm
     }
 
     /// Marks fixed bounce-back nodes (closure of x, y).

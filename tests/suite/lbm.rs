@@ -225,3 +225,23 @@ fn lbm_results_do_not_depend_on_thread_count() {
         "1 and 2 threads differ"
     );
 }
+
+/// The estimate hook a scene part's memory guard will use gives, before the build, the bytes a
+/// built lattice reports (with and without partially saturated nodes): exactly, as both count
+/// the same arrays.
+#[test]
+fn state_bytes_match_the_built_lattice() {
+    let (nx, ny) = (37, 23);
+    let mut lat =
+        Lattice::new(nx, ny, Faces::PERIODIC, CollisionModel::Bgk(Bgk::new(0.8))).expect("lattice");
+    let est = Lattice::state_bytes(nx as f64, ny as f64, false);
+    assert_eq!(est, lat.memory_bytes() as f64);
+    let n = nx * ny;
+    lat.set_psm(Some(rupture::lbm::Psm {
+        fraction: vec![0.5; n],
+        velocity: vec![[0.0; 2]; n],
+    }))
+    .expect("partially saturated nodes");
+    let est = Lattice::state_bytes(nx as f64, ny as f64, true);
+    assert_eq!(est, lat.memory_bytes() as f64);
+}

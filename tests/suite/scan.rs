@@ -162,3 +162,20 @@ fn invalid_point_is_refused_up_front() {
     assert!(msg.contains("scan point 1") && msg.contains("cfl"), "{msg}");
     assert!(!dir.path().join("out").exists());
 }
+
+/// Scan plots label curves and axes in words with units from the key tables, not with the raw
+/// key paths of the scan file.
+#[test]
+fn plot_labels_are_words_with_units() {
+    use rupture::scan::{human_column, human_key, human_setting};
+    assert_eq!(human_setting("part.2.thickness=0.001"), "thickness 0.001 m");
+    assert_eq!(
+        human_setting("part.0.initial_pressure=2.5e8"),
+        "initial pressure 2.5e8 Pa"
+    );
+    assert_eq!(human_key("material[0].sound_speed"), "sound speed [m/s]");
+    assert_eq!(
+        human_column("rupture.first_failure_time.final"),
+        "rupture.first_failure_time, final [s]"
+    );
+}
