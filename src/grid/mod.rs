@@ -4,7 +4,9 @@
 pub mod bc;
 pub mod derived;
 pub mod fluid;
+pub mod ibm;
 pub mod mesh;
+pub mod normal_probe;
 pub mod ops;
 pub mod part;
 pub mod poisson;

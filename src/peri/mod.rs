@@ -7,6 +7,7 @@
 //! bond; each bond is evaluated from both ends, so the parallel force pass writes only the
 //! particle it owns. Time stepping is velocity Verlet.
 
+pub mod bed;
 pub mod body;
 pub mod cases;
 pub mod hencky;

@@ -22,7 +22,56 @@ use std::f64::consts::PI;
 
 use rayon::prelude::*;
 
+use super::bed::Bed;
 use super::body::{Body, norm, sub};
+
+/// A particle set with families of bonds that may break: what surface detection reads.
+pub trait Horizon: Sync {
+    fn count(&self) -> usize;
+    fn volume(&self, i: usize) -> f64;
+    /// Calls `f(j, x_j − x_i, V_j β)` for every unbroken bond of particle i, in family order.
+    fn for_each_intact(&self, i: usize, f: impl FnMut(usize, [f64; 3], f64));
+}
+
+impl Horizon for Body {
+    fn count(&self) -> usize {
+        self.len()
+    }
+
+    fn volume(&self, i: usize) -> f64 {
+        self.volume[i]
+    }
+
+    fn for_each_intact(&self, i: usize, mut f: impl FnMut(usize, [f64; 3], f64)) {
+        let fam = &self.families;
+        let xi = self.x[i];
+        for k in fam.range(i) {
+            if !fam.is_broken(k) {
+                let j = fam.neighbour[k] as usize;
+                f(j, sub(self.x[j], xi), fam.weight[k]);
+            }
+        }
+    }
+}
+
+impl Horizon for Bed {
+    fn count(&self) -> usize {
+        self.len()
+    }
+
+    fn volume(&self, _i: usize) -> f64 {
+        self.spec.spacing.powi(3)
+    }
+
+    fn for_each_intact(&self, i: usize, mut f: impl FnMut(usize, [f64; 3], f64)) {
+        for k in self.range(i) {
+            if !self.is_broken(k) {
+                let w = self.stencil[self.entry[k] as usize].weight;
+                f(self.neighbour[k] as usize, self.bond_vector(i, k), w);
+            }
+        }
+    }
+}
 
 pub const SECTORS_2D: usize = 8;
 pub const BANDS_3D: usize = 4;
@@ -73,26 +122,20 @@ fn bin_3d(d: [f64; 3]) -> usize {
 
 /// Bit b set: bin b of particle i's horizon holds an unbroken-bond neighbour (8 bins in 2-D,
 /// 32 in 3-D, numbered band·8 + sector).
-pub fn filled_bins(body: &Body, i: usize, dim: Dim) -> u64 {
-    let f = &body.families;
-    let xi = body.x[i];
+pub fn filled_bins(body: &impl Horizon, i: usize, dim: Dim) -> u64 {
     let mut filled = 0u64;
-    for k in f.range(i) {
-        if f.is_broken(k) {
-            continue;
-        }
-        let d = sub(body.x[f.neighbour[k] as usize], xi);
+    body.for_each_intact(i, |_, d, _| {
         let b = match dim {
             Dim::Two => azimuth_sector(d, SECTORS_2D),
             Dim::Three => bin_3d(d),
         };
         filled |= 1 << b;
-    }
+    });
     filled
 }
 
 /// Whether particle i has an empty sector (see the module docs).
-pub fn has_empty_sector(body: &Body, i: usize, dim: Dim) -> bool {
+pub fn has_empty_sector(body: &impl Horizon, i: usize, dim: Dim) -> bool {
     let filled = filled_bins(body, i, dim);
     match dim {
         Dim::Two => empty_run_2d(filled) >= 1,
@@ -109,20 +152,21 @@ pub fn empty_run_2d(filled: u64) -> usize {
         .unwrap_or(0)
 }
 
-/// Unit normal −Σ_j V_j β (x_j − x_i)/|…| over unbroken bonds (zero if the sum vanishes).
-pub fn normal(body: &Body, i: usize) -> [f64; 3] {
-    let f = &body.families;
-    let xi = body.x[i];
+/// The seed's vector m_i = −Σ_j V_j β (x_j − x_i) over unbroken bonds, not normalised: zero
+/// for a point-symmetric (interior) family, growing towards the surface.
+pub fn deficit(body: &impl Horizon, i: usize) -> [f64; 3] {
     let mut n = [0.0; 3];
-    for k in f.range(i) {
-        if f.is_broken(k) {
-            continue;
-        }
-        let d = sub(body.x[f.neighbour[k] as usize], xi);
+    body.for_each_intact(i, |_, d, w| {
         for q in 0..3 {
-            n[q] -= f.weight[k] * d[q];
+            n[q] -= w * d[q];
         }
-    }
+    });
+    n
+}
+
+/// Unit normal −Σ_j V_j β (x_j − x_i)/|…| over unbroken bonds (zero if the sum vanishes).
+pub fn normal(body: &impl Horizon, i: usize) -> [f64; 3] {
+    let n = deficit(body, i);
     let l = norm(n);
     if l > 0.0 { n.map(|c| c / l) } else { [0.0; 3] }
 }
@@ -132,29 +176,27 @@ pub fn normal(body: &Body, i: usize) -> [f64; 3] {
 /// bonds), then normalised: on a lattice sphere (R = 20–30 dx, δ = 3 dx) the raw normals of the
 /// staircase surface are up to 8° off radial, the averaged ones within 4.2°. Interior particles
 /// keep their raw normal (meaningless there: a full family is point-symmetric).
-pub fn detect(body: &Body, dim: Dim) -> Surface {
-    let (on_surface, raw): (Vec<bool>, Vec<[f64; 3]>) = (0..body.len())
+pub fn detect(body: &impl Horizon, dim: Dim) -> Surface {
+    let (on_surface, raw): (Vec<bool>, Vec<[f64; 3]>) = (0..body.count())
         .into_par_iter()
         .with_min_len(256)
         .map(|i| (has_empty_sector(body, i, dim), normal(body, i)))
         .unzip();
-    let f = &body.families;
-    let normal = (0..body.len())
+    let normal = (0..body.count())
         .into_par_iter()
         .with_min_len(256)
         .map(|i| {
             if !on_surface[i] {
                 return raw[i];
             }
-            let mut n = raw[i].map(|c| c * body.volume[i]);
-            for k in f.range(i) {
-                let j = f.neighbour[k] as usize;
-                if on_surface[j] && !f.is_broken(k) {
+            let mut n = raw[i].map(|c| c * body.volume(i));
+            body.for_each_intact(i, |j, _, w| {
+                if on_surface[j] {
                     for q in 0..3 {
-                        n[q] += f.weight[k] * raw[j][q];
+                        n[q] += w * raw[j][q];
                     }
                 }
-            }
+            });
             let l = norm(n);
             if l > 0.0 { n.map(|c| c / l) } else { raw[i] }
         })
@@ -163,5 +205,42 @@ pub fn detect(body: &Body, dim: Dim) -> Surface {
         on_surface,
         normal,
         raw_normal: raw,
+    }
+}
+
+/// Surface flags as [`detect`], with normals from the family average of the unnormalised
+/// seed vectors, n_i ∝ V_i m_i + Σ_j V_j β m_j over unbroken bonds ([`deficit`]). Interior
+/// particles have m = 0, so no surface flag enters the average: the normal inherits the
+/// lattice's symmetries exactly (the bisector of an edge, the diagonal of a corner), which
+/// the flag-weighted average of [`detect`] does not (its 3-D bins treat z apart from x and
+/// y, so the flags around an x edge are not symmetric about the bisector: 5.5° off there);
+/// on a lattice sphere of R = 20Δs it is radial within the figure of the bed tests.
+pub fn detect_smoothed(body: &impl Horizon, dim: Dim) -> Surface {
+    let (on_surface, m): (Vec<bool>, Vec<[f64; 3]>) = (0..body.count())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| (has_empty_sector(body, i, dim), deficit(body, i)))
+        .unzip();
+    let unit = |n: [f64; 3]| {
+        let l = norm(n);
+        if l > 0.0 { n.map(|c| c / l) } else { [0.0; 3] }
+    };
+    let normal = (0..body.count())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| {
+            let mut n = m[i].map(|c| c * body.volume(i));
+            body.for_each_intact(i, |j, _, w| {
+                for q in 0..3 {
+                    n[q] += w * m[j][q];
+                }
+            });
+            unit(n)
+        })
+        .collect();
+    Surface {
+        on_surface,
+        normal,
+        raw_normal: m.into_iter().map(unit).collect(),
     }
 }

@@ -1,6 +1,7 @@
 pub mod common;
 
 mod acoustic;
+mod bed;
 mod cli;
 mod cli_usage;
 mod compression;
@@ -13,6 +14,7 @@ mod driver;
 mod fuzz;
 mod grid;
 mod hydrostatic;
+mod ibm;
 mod kernels;
 mod lbm;
 mod lbm_dem;

@@ -1,0 +1,268 @@
+//! Immersed boundary by multi-direct forcing (Luo, Wang, Fan & Cen 2007; Breugem 2012,
+//! *J. Comput. Phys.* 231, 4469) with the three-point regularised delta of Roma, Peskin &
+//! Berger (1999, *J. Comput. Phys.* 153, 509), as the grid pathway's coupling to a solid.
+//!
+//! In every RK3 sub-stage, between the predicted velocity u* and the projection, the no-slip
+//! condition at the Lagrangian markers X_l (velocity V_l, volume ΔV_l) is imposed by
+//! `iterations` passes of
+//!
+//!   U_l = Σ_n u*_n δ_h(x_n − X_l) Δx Δy Δz,    F_l = (V_l − U_l)/(c_s Δt),
+//!   u*_n += c_s Δt Σ_l F_l δ_h(x_n − X_l) ΔV_l,
+//!
+//! for each velocity component on its own staggered points (c_s = α_s + β_s). Each pass
+//! removes most of the slip the spreading of neighbouring markers left; the force F_l summed
+//! over the passes is the force per unit mass the boundary exerts on the fluid.
+//!
+//! The delta is the product of φ(r/Δ) over the three axes, φ the Roma kernel, which spans
+//! three points per axis. It needs equal spacing along each axis, so an IBM needs a uniform z
+//! grid. Along periodic axes the stencil wraps; points on a wall or beyond it are left out of
+//! both interpolation and spreading (the two stay transposes of one another).
+
+use rayon::prelude::*;
+
+use super::bc::YBoundary;
+use super::fluid::{Fluid, RK3};
+use super::mesh::Mesh;
+use crate::shell::element::dot;
+
+/// Roma et al.'s three-point kernel φ(r), r in grid spacings: ∫φ = 1, Σ_i φ(i − ξ) = 1 and
+/// Σ_i (i − ξ) φ(i − ξ) = 0 for every ξ.
+pub fn roma(r: f64) -> f64 {
+    let r = r.abs();
+    if r <= 0.5 {
+        (1.0 + (1.0 - 3.0 * r * r).sqrt()) / 3.0
+    } else if r <= 1.5 {
+        let q = 1.0 - r;
+        (5.0 - 3.0 * r - (1.0 - 3.0 * q * q).max(0.0).sqrt()) / 6.0
+    } else {
+        0.0
+    }
+}
+
+/// Lagrangian markers: where the boundary is and how it moves.
+#[derive(Debug, Clone, Default)]
+pub struct Markers {
+    pub x: Vec<[f64; 3]>,
+    pub v: Vec<[f64; 3]>,
+    /// ΔV_l: the boundary area the marker stands for times the grid spacing [m³].
+    pub volume: Vec<f64>,
+}
+
+impl Markers {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// A flat plate of nx × ny markers at height z, spaced Δx × Δy from (x0, y0), each
+    /// standing for Δx Δy Δz, moving with `velocity`.
+    pub fn plane(m: &Mesh, z: f64, origin: [f64; 2], velocity: [f64; 3]) -> Self {
+        let [nx, ny, _] = m.n;
+        let dz = m.dzf[1];
+        let mut s = Markers::default();
+        for j in 0..ny {
+            for i in 0..nx {
+                s.x.push([origin[0] + i as f64 * m.dx, origin[1] + j as f64 * m.dy, z]);
+                s.v.push(velocity);
+                s.volume.push(m.dx * m.dy * dz);
+            }
+        }
+        s
+    }
+}
+
+/// One marker's stencil for one velocity component: the 3 × 3 × 3 points' indices and
+/// weights (index usize::MAX: the point is on or beyond a wall, weight 0).
+#[derive(Clone, Copy)]
+struct Stencil {
+    idx: [usize; 27],
+    w: [f64; 27],
+}
+
+/// The multi-direct forcing and what it measured in the last sub-stage.
+#[derive(Debug, Clone)]
+pub struct Ibm {
+    pub iterations: usize,
+    /// Force per unit mass on the fluid at each marker, summed over the passes of the last
+    /// sub-stage [m/s²].
+    pub force: Vec<[f64; 3]>,
+    /// Largest and root-mean-square |V_l − U_l| after the last pass of the last sub-stage,
+    /// before the projection [m/s].
+    pub slip_max: f64,
+    pub slip_rms: f64,
+}
+
+/// Staggered offset of each component along each axis, in cells: a component sits on the
+/// faces normal to its own axis (offset 0) and at cell centres along the others (½).
+const OFFSET: [[f64; 3]; 3] = [[0.0, 0.5, 0.5], [0.5, 0.0, 0.5], [0.5, 0.5, 0.0]];
+
+impl Ibm {
+    /// Checks that the mesh allows the delta (uniform z) and the marker count.
+    pub fn new(m: &Mesh, iterations: usize) -> Result<Self, String> {
+        let dz = m.dzf[1];
+        let uniform = m.dzf[1..=m.n[2]]
+            .iter()
+            .all(|d| (d - dz).abs() <= 1e-9 * dz);
+        if !uniform {
+            return Err(
+                "an immersed boundary needs a uniform grid along z (stretching = 0)".into(),
+            );
+        }
+        if iterations == 0 {
+            return Err("an immersed boundary needs at least one forcing iteration".into());
+        }
+        Ok(Ibm {
+            iterations,
+            force: Vec::new(),
+            slip_max: 0.0,
+            slip_rms: 0.0,
+        })
+    }
+
+    fn stencil(m: &Mesh, y_periodic: bool, c: usize, x: [f64; 3]) -> Stencil {
+        let [nx, ny, nz] = m.n;
+        let h = [m.dx, m.dy, m.dzf[1]];
+        let mut axis = [[(usize::MAX, 0.0f64); 3]; 3];
+        for q in 0..3 {
+            // Index coordinate: point i of this component sits at (i − offset) h.
+            let xi = x[q] / h[q] + OFFSET[c][q];
+            let base = xi.round() as i64 - 1;
+            for (p, slot) in axis[q].iter_mut().enumerate() {
+                let i = base + p as i64;
+                let w = roma(i as f64 - xi);
+                let n = [nx, ny, nz][q] as i64;
+                let idx = match q {
+                    0 => Some((i - 1).rem_euclid(n) + 1),
+                    1 if y_periodic => Some((i - 1).rem_euclid(n) + 1),
+                    // A wall-normal component's unknowns are 1..n−1, the others' 1..n.
+                    _ => {
+                        let top = if c == q { n - 1 } else { n };
+                        (1..=top).contains(&i).then_some(i)
+                    }
+                };
+                if let Some(idx) = idx {
+                    *slot = (idx as usize, w);
+                }
+            }
+        }
+        let mut s = Stencil {
+            idx: [usize::MAX; 27],
+            w: [0.0; 27],
+        };
+        for (r, &(k, wz)) in axis[2].iter().enumerate() {
+            for (b, &(j, wy)) in axis[1].iter().enumerate() {
+                for (a, &(i, wx)) in axis[0].iter().enumerate() {
+                    let p = a + 3 * (b + 3 * r);
+                    if i != usize::MAX && j != usize::MAX && k != usize::MAX {
+                        s.idx[p] = m.idx(i, j, k);
+                        s.w[p] = wx * wy * wz;
+                    }
+                }
+            }
+        }
+        s
+    }
+
+    fn stencils(m: &Mesh, y_periodic: bool, markers: &Markers) -> Vec<[Stencil; 3]> {
+        markers
+            .x
+            .par_iter()
+            .map(|x| std::array::from_fn(|c| Self::stencil(m, y_periodic, c, *x)))
+            .collect()
+    }
+
+    fn interpolate(field: &[f64], s: &Stencil) -> f64 {
+        s.idx
+            .iter()
+            .zip(&s.w)
+            .filter(|(i, _)| **i != usize::MAX)
+            .map(|(i, w)| field[*i] * w)
+            .sum()
+    }
+
+    /// Fluid velocity at each marker, interpolated with the delta.
+    pub fn velocity_at(fluid: &Fluid, markers: &Markers) -> Vec<[f64; 3]> {
+        let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
+        let st = Self::stencils(&fluid.mesh, y_periodic, markers);
+        let fields = [&fluid.u, &fluid.v, &fluid.w];
+        st.par_iter()
+            .map(|s| std::array::from_fn(|c| Self::interpolate(fields[c], &s[c])))
+            .collect()
+    }
+
+    /// Adds Σ_l d_l δ_h(x_n − X_l) ΔV_l to each velocity component (the transpose of
+    /// [`Ibm::velocity_at`] up to the cell volume): velocity increments d_l at the markers
+    /// spread to the grid, ghosts updated.
+    pub fn spread(fluid: &mut Fluid, markers: &Markers, d: &[[f64; 3]]) {
+        let m = &fluid.mesh;
+        let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
+        let st = Self::stencils(m, y_periodic, markers);
+        let cell = m.dx * m.dy * m.dzf[1];
+        Self::spread_into(fluid, &st, d, &markers.volume, cell);
+        fluid.apply_bc();
+    }
+
+    /// Spreading marker by marker in a fixed order (deterministic; markers are few next to
+    /// the cells).
+    fn spread_into(
+        fluid: &mut Fluid,
+        st: &[[Stencil; 3]],
+        d: &[[f64; 3]],
+        volume: &[f64],
+        cell: f64,
+    ) {
+        let fields = [&mut fluid.u, &mut fluid.v, &mut fluid.w];
+        for (c, f) in fields.into_iter().enumerate() {
+            for ((s, d), vol) in st.iter().zip(d).zip(volume) {
+                let g = d[c] * vol / cell;
+                for (i, w) in s[c].idx.iter().zip(&s[c].w) {
+                    if *i != usize::MAX {
+                        f[*i] += g * w;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The forcing of sub-stage s on the predicted velocity (call between
+    /// [`Fluid::predict_stage`] and [`Fluid::project_stage`]).
+    pub fn force(&mut self, fluid: &mut Fluid, markers: &Markers, s: usize, dt: f64) {
+        let m = &fluid.mesh;
+        let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
+        let st = Self::stencils(m, y_periodic, markers);
+        let cdt = (RK3[s].0 + RK3[s].1) * dt;
+        let cell = m.dx * m.dy * m.dzf[1];
+        self.force = vec![[0.0; 3]; markers.len()];
+        let mut slip = vec![[0.0; 3]; markers.len()];
+        for pass in 0..=self.iterations {
+            {
+                let fields = [&fluid.u, &fluid.v, &fluid.w];
+                slip.par_iter_mut()
+                    .zip(&st)
+                    .zip(&markers.v)
+                    .for_each(|((d, s), v)| {
+                        for c in 0..3 {
+                            d[c] = v[c] - Self::interpolate(fields[c], &s[c]);
+                        }
+                    });
+            }
+            if pass == self.iterations {
+                break; // the last interpolation only measures the slip left
+            }
+            Self::spread_into(fluid, &st, &slip, &markers.volume, cell);
+            for (f, d) in self.force.iter_mut().zip(&slip) {
+                for c in 0..3 {
+                    f[c] += d[c] / cdt;
+                }
+            }
+            fluid.apply_bc();
+        }
+        let n = markers.len().max(1) as f64;
+        let mag = |d: &[f64; 3]| dot(*d, *d).sqrt();
+        self.slip_max = slip.iter().map(mag).fold(0.0, f64::max);
+        self.slip_rms = (slip.iter().map(|d| mag(d).powi(2)).sum::<f64>() / n).sqrt();
+    }
+}

@@ -1,0 +1,409 @@
+//! A 3-D bond-based PD bed: a cubic lattice of nx × ny × nz particles of edge Δs, periodic
+//! along x and/or y, its bottom layers fixed to a rigid wall, advanced in the three
+//! sub-stages of Wray's low-storage RK3 (the scheme of the grid fluid, so that solid and fluid
+//! are integrated together; Dalla Barba & Picano 2020 do the same).
+//!
+//! Families come from the lattice itself: the family of every particle is the same stencil of
+//! integer offsets (a, b, c) with |(a, b, c)|Δs within the horizon (clipped at the bed's top
+//! and bottom, wrapped along periodic axes), so no neighbour search is needed and each bond
+//! stores only its neighbour and its stencil entry (5 B plus the broken flag).
+//!
+//! Bonds are written in displacement form, η = ξ + u_j − u_i with ξ the stencil's reference
+//! vector: a bond across a periodic boundary needs no image shift, and the bond seen from its
+//! other end is the exact negative, so both ends compute the same stretch bit for bit and
+//! break together.
+
+use std::sync::atomic::{AtomicU8, Ordering::Relaxed};
+
+use rayon::prelude::*;
+
+use super::body::{Quadrature, norm};
+use super::material::Pmb;
+use crate::grid::fluid::RK3;
+
+/// Smallest rayon chunk (a full family is ~120 bonds at δ = 3Δs).
+const MIN_LEN: usize = 64;
+
+/// What a bed is built from.
+#[derive(Debug, Clone)]
+pub struct BedSpec {
+    /// Particles along x, y, z.
+    pub cells: [usize; 3],
+    /// Particle edge Δs [m].
+    pub spacing: f64,
+    /// Corner of the bed's lowest particle cell [m].
+    pub origin: [f64; 3],
+    /// Horizon over spacing δ/Δs.
+    pub horizon_ratio: f64,
+    /// Bottom layers held at rest (the rigid wall they are attached to).
+    pub fixed_layers: usize,
+    pub material: Pmb,
+    /// Periodic along x, y.
+    pub periodic: [bool; 2],
+    pub quadrature: Quadrature,
+}
+
+/// One entry of the lattice stencil: a neighbour's offset in cells, its reference vector,
+/// length and weight V_j β.
+#[derive(Debug, Clone, Copy)]
+pub struct Offset {
+    pub cells: [i32; 3],
+    pub xi: [f64; 3],
+    pub length: f64,
+    pub weight: f64,
+}
+
+/// The bed's particles, bonds and RK3 state.
+#[derive(Debug)]
+pub struct Bed {
+    pub spec: BedSpec,
+    pub horizon: f64,
+    /// Reference positions (cell centres), index ix + nx (iy + ny iz).
+    pub x0: Vec<[f64; 3]>,
+    /// Displacement and velocity.
+    pub u: Vec<[f64; 3]>,
+    pub v: Vec<[f64; 3]>,
+    /// Acceleration of the last force pass.
+    pub a: Vec<[f64; 3]>,
+    /// External force density [N/m³] (fluid tractions are converted to it).
+    pub body_force: Vec<[f64; 3]>,
+    pub stencil: Vec<Offset>,
+    /// CSR families: bonds of particle i are offsets[i]..offsets[i + 1].
+    pub offsets: Vec<usize>,
+    pub neighbour: Vec<u32>,
+    /// Stencil entry of each bond.
+    pub entry: Vec<u8>,
+    /// 1 once broken (atomic only so the parallel force pass writes the flags it owns).
+    broken: Vec<AtomicU8>,
+    /// Tendencies (u̇ = v, v̇ = a) of the previous sub-stage.
+    old_v: Vec<[f64; 3]>,
+    old_a: Vec<[f64; 3]>,
+    pub time: f64,
+}
+
+impl Bed {
+    /// Builds the lattice and its families; an error names what makes the spec unusable.
+    pub fn new(spec: BedSpec) -> Result<Self, String> {
+        let [nx, ny, nz] = spec.cells;
+        let ds = spec.spacing;
+        if nx == 0 || ny == 0 || nz == 0 || ds.is_nan() || ds <= 0.0 {
+            return Err("a bed needs at least one particle along each axis and Δs > 0".into());
+        }
+        if spec.fixed_layers > nz {
+            return Err(format!(
+                "{} fixed layers exceed the bed's {nz} layers",
+                spec.fixed_layers
+            ));
+        }
+        let m = spec.horizon_ratio;
+        if m.is_nan() || m < 1.0 {
+            return Err(format!("δ/Δs = {m} must be at least 1"));
+        }
+        let horizon = m * ds;
+        let reach = spec.quadrature.reach(ds, horizon) * (1.0 + 1e-9);
+        let r = (reach / ds).floor() as i32;
+        for (axis, (&n, &p)) in spec.cells.iter().zip(&spec.periodic).enumerate() {
+            if p && (n as i32) < 2 * r + 1 {
+                return Err(format!(
+                    "a periodic bed needs at least {} particles along axis {axis} for δ/Δs = \
+                     {m} (has {n}): a particle would meet two images of one neighbour",
+                    2 * r + 1
+                ));
+            }
+        }
+        let vol = ds * ds * ds;
+        let mut stencil = Vec::new();
+        for c in -r..=r {
+            for b in -r..=r {
+                for a in -r..=r {
+                    let xi = [a as f64 * ds, b as f64 * ds, c as f64 * ds];
+                    let len = norm(xi);
+                    if (a, b, c) != (0, 0, 0) && len <= reach {
+                        stencil.push(Offset {
+                            cells: [a, b, c],
+                            xi,
+                            length: len,
+                            weight: vol * spec.quadrature.factor(len, ds, horizon),
+                        });
+                    }
+                }
+            }
+        }
+        assert!(stencil.len() <= u8::MAX as usize + 1, "stencil too large");
+        let count = nx * ny * nz;
+        let wrap = |i: i64, n: usize, periodic: bool| -> Option<usize> {
+            if periodic {
+                Some(i.rem_euclid(n as i64) as usize)
+            } else if (0..n as i64).contains(&i) {
+                Some(i as usize)
+            } else {
+                None
+            }
+        };
+        let lists: Vec<Vec<(u32, u8)>> = (0..count)
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .map(|i| {
+                let (ix, iy, iz) = (i % nx, (i / nx) % ny, i / (nx * ny));
+                let mut l = Vec::with_capacity(stencil.len());
+                for (e, o) in stencil.iter().enumerate() {
+                    let jx = wrap(ix as i64 + o.cells[0] as i64, nx, spec.periodic[0]);
+                    let jy = wrap(iy as i64 + o.cells[1] as i64, ny, spec.periodic[1]);
+                    let jz = wrap(iz as i64 + o.cells[2] as i64, nz, false);
+                    if let (Some(jx), Some(jy), Some(jz)) = (jx, jy, jz) {
+                        l.push(((jx + nx * (jy + ny * jz)) as u32, e as u8));
+                    }
+                }
+                l
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(count + 1);
+        offsets.push(0);
+        for l in &lists {
+            offsets.push(offsets.last().unwrap() + l.len());
+        }
+        let bonds = *offsets.last().unwrap();
+        let mut neighbour = Vec::with_capacity(bonds);
+        let mut entry = Vec::with_capacity(bonds);
+        for l in lists {
+            for (j, e) in l {
+                neighbour.push(j);
+                entry.push(e);
+            }
+        }
+        let o = spec.origin;
+        let x0 = (0..count)
+            .map(|i| {
+                let (ix, iy, iz) = (i % nx, (i / nx) % ny, i / (nx * ny));
+                [
+                    o[0] + (ix as f64 + 0.5) * ds,
+                    o[1] + (iy as f64 + 0.5) * ds,
+                    o[2] + (iz as f64 + 0.5) * ds,
+                ]
+            })
+            .collect();
+        let zero = vec![[0.0; 3]; count];
+        Ok(Bed {
+            spec,
+            horizon,
+            x0,
+            u: zero.clone(),
+            v: zero.clone(),
+            a: zero.clone(),
+            body_force: zero.clone(),
+            stencil,
+            offsets,
+            neighbour,
+            entry,
+            broken: (0..bonds).map(|_| AtomicU8::new(0)).collect(),
+            old_v: zero.clone(),
+            old_a: zero,
+            time: 0.0,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.x0.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x0.is_empty()
+    }
+
+    pub fn bond_count(&self) -> usize {
+        self.neighbour.len()
+    }
+
+    /// Particles of the fixed bottom layers: the first `fixed()` indices.
+    pub fn fixed(&self) -> usize {
+        self.spec.cells[0] * self.spec.cells[1] * self.spec.fixed_layers
+    }
+
+    pub fn range(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i]..self.offsets[i + 1]
+    }
+
+    pub fn is_broken(&self, k: usize) -> bool {
+        self.broken[k].load(Relaxed) != 0
+    }
+
+    /// Breaks bond k of particle i and its twin (tests and pre-cracks).
+    pub fn break_bond(&self, i: usize, k: usize) {
+        self.broken[k].store(1, Relaxed);
+        let j = self.neighbour[k] as usize;
+        let back = self.range(j).find(|&q| self.neighbour[q] as usize == i);
+        if let Some(q) = back {
+            self.broken[q].store(1, Relaxed);
+        }
+    }
+
+    pub fn broken_count(&self) -> usize {
+        self.broken.iter().filter(|b| b.load(Relaxed) != 0).count()
+    }
+
+    /// Current position of particle i.
+    #[inline]
+    pub fn position(&self, i: usize) -> [f64; 3] {
+        let (x, u) = (self.x0[i], self.u[i]);
+        [x[0] + u[0], x[1] + u[1], x[2] + u[2]]
+    }
+
+    /// Current bond vector η = ξ + u_j − u_i of bond k of particle i.
+    #[inline]
+    pub fn bond_vector(&self, i: usize, k: usize) -> [f64; 3] {
+        let xi = self.stencil[self.entry[k] as usize].xi;
+        let (ui, uj) = (self.u[i], self.u[self.neighbour[k] as usize]);
+        [
+            xi[0] + (uj[0] - ui[0]),
+            xi[1] + (uj[1] - ui[1]),
+            xi[2] + (uj[2] - ui[2]),
+        ]
+    }
+
+    /// Largest stable RK3 step: √3/ω_max (the scheme's imaginary-axis bound), with
+    /// ω_max² = 2 Σ_j c V_j β/(ρ |ξ|) the full family's bound of Silling & Askari (2005) for
+    /// velocity Verlet (whose bound is 2/ω_max).
+    pub fn stable_dt(&self) -> f64 {
+        let stiff: f64 = self
+            .stencil
+            .iter()
+            .map(|o| self.spec.material.c * o.weight / o.length)
+            .sum();
+        let omega = (2.0 * stiff / self.spec.material.density).sqrt();
+        3f64.sqrt() / omega
+    }
+
+    /// Accelerations at the current displacements; bonds stretched beyond s0 break first
+    /// (for good). Fixed particles deeper than a horizon below the free ones are skipped (they
+    /// do not move and have no free neighbour); the upper fixed layers are swept so that both
+    /// ends of a fixed–free bond see it break, their accelerations are zero. Returns the
+    /// bonds broken (counted from both ends).
+    pub fn compute_forces(&mut self) -> usize {
+        let (c, s0, rho) = (
+            self.spec.material.c,
+            self.spec.material.s0,
+            self.spec.material.density,
+        );
+        let fixed = self.fixed();
+        let reach = self.stencil.iter().map(|o| o.cells[2]).max().unwrap_or(0) as usize;
+        let layer = self.spec.cells[0] * self.spec.cells[1];
+        let first = layer * self.spec.fixed_layers.saturating_sub(reach);
+        let (u, st, nb, en, br, off, bf) = (
+            &self.u,
+            &self.stencil,
+            &self.neighbour,
+            &self.entry,
+            &self.broken,
+            &self.offsets,
+            &self.body_force,
+        );
+        self.a[first..]
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(MIN_LEN)
+            .map(|(q, ai)| {
+                let i = q + first;
+                let ui = u[i];
+                let mut acc = [0.0; 3];
+                let mut broke = 0;
+                for k in off[i]..off[i + 1] {
+                    if br[k].load(Relaxed) != 0 {
+                        continue;
+                    }
+                    let o = &st[en[k] as usize];
+                    let uj = u[nb[k] as usize];
+                    let d = [
+                        o.xi[0] + (uj[0] - ui[0]),
+                        o.xi[1] + (uj[1] - ui[1]),
+                        o.xi[2] + (uj[2] - ui[2]),
+                    ];
+                    let l = norm(d);
+                    let s = (l - o.length) / o.length;
+                    if s > s0 {
+                        br[k].store(1, Relaxed);
+                        broke += 1;
+                        continue;
+                    }
+                    let g = c * s * o.weight / l;
+                    for r in 0..3 {
+                        acc[r] += g * d[r];
+                    }
+                }
+                for r in 0..3 {
+                    ai[r] = if i < fixed {
+                        0.0
+                    } else {
+                        (acc[r] + bf[i][r]) / rho
+                    };
+                }
+                broke
+            })
+            .sum()
+    }
+
+    /// Sub-stage s of Wray's RK3 over (u, v): the forces at the current state, then
+    /// u += Δt(α_s v + β_s v_old), v += Δt(α_s a + β_s a_old). Fixed particles stay at rest.
+    /// Returns the bonds broken by the force pass.
+    pub fn stage(&mut self, s: usize, dt: f64) -> usize {
+        let broke = self.compute_forces();
+        let (alpha, beta) = RK3[s];
+        let (ad, bd) = (alpha * dt, beta * dt);
+        let fixed = self.fixed();
+        (
+            &mut self.u[fixed..],
+            &mut self.v[fixed..],
+            &mut self.old_v[fixed..],
+            &mut self.old_a[fixed..],
+        )
+            .into_par_iter()
+            .zip(&self.a[fixed..])
+            .with_min_len(MIN_LEN)
+            .for_each(|((u, v, ov, oa), a)| {
+                for r in 0..3 {
+                    let v0 = v[r];
+                    u[r] += ad * v0 + bd * ov[r];
+                    v[r] += ad * a[r] + bd * oa[r];
+                    ov[r] = v0;
+                    oa[r] = a[r];
+                }
+            });
+        if s == RK3.len() - 1 {
+            self.time += dt;
+        }
+        broke
+    }
+
+    /// One full RK3 step of the bed on its own.
+    pub fn step(&mut self, dt: f64) -> usize {
+        (0..RK3.len()).map(|s| self.stage(s, dt)).sum()
+    }
+
+    /// Σ ½ ρ V |v|² [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        let rho = self.spec.material.density;
+        let vol = self.spec.spacing.powi(3);
+        self.v
+            .par_iter()
+            .map(|v| 0.5 * rho * vol * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
+            .sum()
+    }
+
+    /// Damage φ_i = 1 − (intact bond weight)/(initial bond weight).
+    pub fn damage(&self) -> Vec<f64> {
+        (0..self.len())
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .map(|i| {
+                let (mut all, mut intact) = (0.0, 0.0);
+                for k in self.range(i) {
+                    let w = self.stencil[self.entry[k] as usize].weight;
+                    all += w;
+                    if !self.is_broken(k) {
+                        intact += w;
+                    }
+                }
+                if all > 0.0 { 1.0 - intact / all } else { 1.0 }
+            })
+            .collect()
+    }
+}

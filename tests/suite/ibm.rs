@@ -1,0 +1,323 @@
+//! Immersed boundary (`rupture::grid::ibm`) and normal probes (`rupture::grid::normal_probe`)
+//! on the grid fluid: the Roma kernel's moments, interpolation and spreading as transposes,
+//! laminar Poiseuille flow between two IBM walls, Couette flow driven by a moving IBM plate,
+//! and the probed wall stresses of exact laminar fields.
+
+use rupture::grid::bc::pressure_ghosts;
+use rupture::grid::ibm::{Ibm, Markers, roma};
+use rupture::grid::normal_probe::{local, traction};
+use rupture::grid::{Boundaries, Config, Fluid, Forcing, Wall, YBoundary};
+
+const NO_SLIP: Wall = Wall::NoSlip([0.0, 0.0]);
+
+fn channel(cells: [usize; 3], lz: f64, top: Wall, forcing: Forcing) -> Fluid {
+    let dz = lz / cells[2] as f64;
+    Fluid::new(Config {
+        cells,
+        length: [cells[0] as f64 * dz, cells[1] as f64 * dz, lz],
+        stretching: 0.0,
+        nu: 1.0,
+        boundaries: Boundaries {
+            y: YBoundary::Periodic,
+            z: [NO_SLIP, top],
+        },
+        forcing,
+        cfl: 0.9,
+    })
+}
+
+/// Σ_i φ(i − ξ) = 1 and Σ_i (i − ξ) φ(i − ξ) = 0 for any ξ (Roma et al. 1999), and the kernel
+/// vanishes beyond 1.5 cells: to 1e-14.
+#[test]
+fn roma_kernel_moments() {
+    for q in 0..=40 {
+        let xi = q as f64 / 40.0 * 3.7 - 1.1;
+        let pts = (xi.floor() as i64 - 3)..=(xi.floor() as i64 + 3);
+        let m0: f64 = pts.clone().map(|i| roma(i as f64 - xi)).sum();
+        let m1: f64 = pts.map(|i| (i as f64 - xi) * roma(i as f64 - xi)).sum();
+        assert!((m0 - 1.0).abs() < 1e-14, "ξ {xi}: Σφ = {m0}");
+        assert!(m1.abs() < 1e-14, "ξ {xi}: Σrφ = {m1}");
+    }
+    assert_eq!(roma(1.5), 0.0);
+    assert_eq!(roma(-2.0), 0.0);
+}
+
+/// Spreading is the transpose of interpolation: Σ_n Δu_n u_n ΔV_cell = Σ_l d_l · U(X_l) ΔV_l
+/// for any field u and marker increments d (each component on its own staggered points,
+/// stencils wrapped across x and y and cut at the walls), to round-off (1e-12 relative).
+#[test]
+fn interpolation_and_spreading_are_transposes() {
+    let mut f = channel([6, 5, 8], 1.0, NO_SLIP, Forcing::None);
+    let noise = |n: u64| rupture::grid::part::hash_noise(n);
+    let m = f.mesh.clone();
+    let mk = Markers {
+        x: (0..9u64)
+            .map(|l| {
+                [
+                    (noise(3 * l) + 1.0) * 0.5 * m.length[0],
+                    (noise(3 * l + 1) + 1.0) * 0.5 * m.length[1],
+                    // Some markers near the walls, where the stencil is cut.
+                    (noise(3 * l + 2) + 1.0) * 0.5,
+                ]
+            })
+            .collect(),
+        v: vec![[0.0; 3]; 9],
+        volume: (0..9u64).map(|l| 1e-3 * (2.0 + noise(100 + l))).collect(),
+    };
+    f.set_velocity(|p| [(3.0 * p[2]).sin() + p[0], p[1] * p[2], (2.0 * p[0]).cos()]);
+    let before = [f.u.clone(), f.v.clone(), f.w.clone()];
+    let d: Vec<[f64; 3]> = (0..9u64)
+        .map(|l| std::array::from_fn(|c| noise(200 + 3 * l + c as u64)))
+        .collect();
+    let at = Ibm::velocity_at(&f, &mk);
+    let mut lagrangian = 0.0;
+    for l in 0..9 {
+        for c in 0..3 {
+            lagrangian += d[l][c] * at[l][c] * mk.volume[l];
+        }
+    }
+    let mut g = channel([6, 5, 8], 1.0, NO_SLIP, Forcing::None);
+    Ibm::spread(&mut g, &mk, &d);
+    let cell = m.dx * m.dy * m.dzf[1];
+    let mut eulerian = 0.0;
+    for (c, (after, old)) in [&g.u, &g.v, &g.w].iter().zip(&before).enumerate() {
+        let ((j0, j1), (k0, k1)) = match c {
+            2 => ((1, m.n[1]), (1, m.n[2] - 1)),
+            _ => ((1, m.n[1]), (1, m.n[2])),
+        };
+        for k in k0..=k1 {
+            for j in j0..=j1 {
+                for i in 1..=m.n[0] {
+                    let n = m.idx(i, j, k);
+                    eulerian += after[n] * old[n] * cell;
+                }
+            }
+        }
+    }
+    println!("⟨spread d, u⟩ = {eulerian:.15e}, ⟨d, interp u⟩ = {lagrangian:.15e}");
+    assert!((eulerian - lagrangian).abs() <= 1e-12 * lagrangian.abs().max(1e-3));
+}
+
+/// Plane means of u at the cell centres.
+fn profile(f: &Fluid) -> Vec<(f64, f64)> {
+    let m = &f.mesh;
+    let a = (m.n[0] * m.n[1]) as f64;
+    (1..=m.n[2])
+        .map(|k| {
+            let mut s = 0.0;
+            for j in 1..=m.n[1] {
+                for i in 1..=m.n[0] {
+                    s += f.u[m.idx(i, j, k)];
+                }
+            }
+            (m.zc[k], s / a)
+        })
+        .collect()
+}
+
+/// Advances the fluid with the IBM forcing in every sub-stage (before the projection).
+fn run(f: &mut Fluid, ibm: &mut Ibm, mk: &Markers, t_end: f64) {
+    let dt = f.stable_dt();
+    for _ in 0..(t_end / dt).ceil() as usize {
+        for s in 0..3 {
+            f.predict_stage(s, dt);
+            ibm.force(f, mk, s, dt);
+            f.project_stage(s, dt);
+        }
+    }
+}
+
+/// Least-squares polynomial of degree 1 or 2 through (z, u): coefficients c₀, c₁(, c₂).
+fn fit(pts: &[(f64, f64)], degree: usize) -> Vec<f64> {
+    let n = degree + 1;
+    let mut a = vec![vec![0.0; n + 1]; n];
+    for &(z, u) in pts {
+        let r: Vec<f64> = (0..n).map(|p| z.powi(p as i32)).collect();
+        for i in 0..n {
+            for j in 0..n {
+                a[i][j] += r[i] * r[j];
+            }
+            a[i][n] += r[i] * u;
+        }
+    }
+    for c in 0..n {
+        for r in 0..n {
+            if r != c {
+                let q = a[r][c] / a[c][c];
+                let pivot = a[c].clone();
+                for (x, p) in a[r].iter_mut().zip(&pivot).skip(c) {
+                    *x -= q * p;
+                }
+            }
+        }
+    }
+    (0..n).map(|i| a[i][n] / a[i][i]).collect()
+}
+
+/// Steady Poiseuille flow between two flat IBM walls (markers at z = 2.3Δz and 13.8Δz of a
+/// 16-cell channel, off the grid points and shifted in x and y) under −dp/dx = g, from rest
+/// over one diffusion time H²/ν (the slowest mode has decayed to e^{−π²} ≈ 5e-5). A
+/// parabola fitted to the cell values more than 1.5Δz inside the walls has the exact
+/// curvature −g/(2ν) (0.1 %) and its roots, the effective walls, lie within half a cell of
+/// the markers (the issue's bound; measured 0.35Δz inside, 0.31–0.33Δz at 32 and 64 cells:
+/// the displacement of a direct-forcing wall that Breugem 2012 corrects by retraction). The
+/// no-slip error after the last of 3 iterations is ≤ 2e-3 of the centreline velocity
+/// (measured 1.5e-3; 6.5e-4 at 32 cells), and 3 iterations leave at most a third of the slip
+/// of 1 (measured 1.0e-2 with 1).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn ibm_poiseuille_between_two_walls() {
+    let nz = 16;
+    let dz = 1.0 / nz as f64;
+    let (za, zb) = (2.3 * dz, 13.8 * dz);
+    let mut slips = Vec::new();
+    for iterations in [1, 3] {
+        let mut f = channel([4, 4, nz], 1.0, NO_SLIP, Forcing::PressureGradient(1.0));
+        f.set_velocity(|_| [0.0; 3]);
+        let m = f.mesh.clone();
+        let mut mk = Markers::plane(&m, za, [0.3 * dz, 0.7 * dz], [0.0; 3]);
+        let b = Markers::plane(&m, zb, [0.1 * dz, 0.2 * dz], [0.0; 3]);
+        mk.x.extend(b.x);
+        mk.v.extend(b.v);
+        mk.volume.extend(b.volume);
+        let mut ibm = Ibm::new(&m, iterations).unwrap();
+        run(&mut f, &mut ibm, &mk, (zb - za).powi(2));
+        let pts: Vec<_> = profile(&f)
+            .into_iter()
+            .filter(|p| p.0 > za + 1.5 * dz && p.0 < zb - 1.5 * dz)
+            .collect();
+        let c = fit(&pts, 2);
+        let disc = (c[1] * c[1] - 4.0 * c[2] * c[0]).sqrt();
+        let roots = [(-c[1] + disc) / (2.0 * c[2]), (-c[1] - disc) / (2.0 * c[2])];
+        let (z1, z2) = (roots[0].min(roots[1]), roots[0].max(roots[1]));
+        let umax = pts.iter().map(|p| p.1).fold(0.0, f64::max);
+        println!(
+            "IBM Poiseuille, {iterations} iterations: walls at {:.3} and {:.3} Δz (markers \
+             {:.1}, {:.1}), curvature {:.5} (exact −0.5), slip max {:.2e} rms {:.2e} of U_c",
+            z1 / dz,
+            z2 / dz,
+            za / dz,
+            zb / dz,
+            c[2],
+            ibm.slip_max / umax,
+            ibm.slip_rms / umax
+        );
+        assert!((z1 - za).abs() < 0.5 * dz && (z2 - zb).abs() < 0.5 * dz);
+        assert!((c[2] + 0.5).abs() < 5e-4, "curvature {}", c[2]);
+        slips.push(ibm.slip_max / umax);
+    }
+    assert!(slips[1] <= 2e-3, "slip {}", slips[1]);
+    assert!(slips[1] <= slips[0] / 3.0, "slips {slips:?}");
+}
+
+/// Couette flow driven by an IBM plate moving at U along x at z_p = 10.2Δz over a no-slip
+/// wall at z = 0 (free-slip lid above the plate), from rest over 1.2 z_p²/ν: the profile
+/// below the plate is linear through the wall (intercept within 0.01Δz of z = 0) and
+/// reaches U at an effective plate height within half a cell of the markers (measured
+/// 0.26Δz below them, 0.27Δz at 32 cells); slip after 3 iterations ≤ 1e-3 U (measured
+/// 2.8e-4; 1.4e-4 at 32 cells); the profile deviates from its line by ≤ 1e-3 U (measured
+/// 3.4e-6: the flow is steady).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn ibm_couette_moving_plate() {
+    let nz = 16;
+    let dz = 1.0 / nz as f64;
+    let zp = 10.2 * dz;
+    let mut f = channel([4, 4, nz], 1.0, Wall::FreeSlip, Forcing::None);
+    f.set_velocity(|_| [0.0; 3]);
+    let m = f.mesh.clone();
+    let mk = Markers::plane(&m, zp, [0.3 * dz, 0.7 * dz], [1.0, 0.0, 0.0]);
+    let mut ibm = Ibm::new(&m, 3).unwrap();
+    run(&mut f, &mut ibm, &mk, 1.2 * zp * zp);
+    let pts: Vec<_> = profile(&f)
+        .into_iter()
+        .filter(|p| p.0 > 1.0 * dz && p.0 < zp - 1.5 * dz)
+        .collect();
+    let c = fit(&pts, 1);
+    let (wall, plate) = (-c[0] / c[1], (1.0 - c[0]) / c[1]);
+    let dev = pts
+        .iter()
+        .map(|p| (p.1 - c[0] - c[1] * p.0).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "IBM Couette: wall at {:.4} Δz, plate at {:.3} Δz (markers {:.1}), deviation from the \
+         line {dev:.2e} U, slip max {:.2e} rms {:.2e} U",
+        wall / dz,
+        plate / dz,
+        zp / dz,
+        ibm.slip_max,
+        ibm.slip_rms
+    );
+    assert!(wall.abs() < 0.01 * dz, "wall at {wall}");
+    assert!((plate - zp).abs() < 0.5 * dz, "plate at {plate}");
+    assert!(dev < 1e-3, "profile not linear: {dev}");
+    assert!(ibm.slip_max < 1e-3, "slip {}", ibm.slip_max);
+}
+
+/// An IBM needs a uniform z grid (the delta's spacing) and one iteration at least.
+#[test]
+fn ibm_refuses_a_stretched_grid() {
+    let mut cfg = channel([4, 4, 8], 1.0, NO_SLIP, Forcing::None).cfg;
+    cfg.stretching = 1.5;
+    let f = Fluid::new(cfg);
+    assert!(Ibm::new(&f.mesh, 3).is_err());
+    let uniform = channel([4, 4, 8], 1.0, NO_SLIP, Forcing::None);
+    assert!(Ibm::new(&uniform.mesh, 3).is_ok());
+    assert!(Ibm::new(&uniform.mesh, 0).is_err());
+}
+
+/// Normal probes on a flat bed (the lower wall z = 0, normal +z, at rest) under exact fields
+/// set on the grid. Couette u = U z/L: the probe's difference quotient is exact for a linear
+/// profile and trilinear interpolation reproduces it, so τ_zx = νU/L to round-off (the
+/// issue asks 2 %). Poiseuille u = a z(L − z): the tip at 2Δz lies halfway between the
+/// centres at 1.5Δz and 2.5Δz, so it reads their mean a(2ΔzL − 4.25Δz²) and the probe sees
+/// the slope a(L − 2.125Δz), a relative error −2.125Δz/L = −1.7 % at 128 cells (within the
+/// issue's 2 %; asserted to be that value to 1e-9). Uniform pressure p₀: the normal stress
+/// is −p₀ (1e-12 relative). The traction is the local-frame one rotated back: the local
+/// components (τ_ξ, τ_η, τ_ζ) are (τ_zx, τ_zz, τ_zy) for n = +z (t̂ = x̂, b̂ = n̂ × t̂ = ŷ).
+#[test]
+fn normal_probe_flat_bed_stresses() {
+    let nz = 128;
+    let l = 1.0;
+    let dz = l / nz as f64;
+    let mut f = channel([4, 4, nz], l, Wall::NoSlip([1.0, 0.0]), Forcing::None);
+    f.set_velocity(|p| [p[2] / l, 0.0, 0.0]);
+    let n = [0.0, 0.0, 1.0];
+    let worst = |f: &Fluid, exact: [f64; 3]| {
+        let mut w = 0.0f64;
+        for q in 0..7 {
+            let x = [0.13 + 0.011 * q as f64, 0.007 * q as f64, 0.0];
+            let x = [x[0] * f.mesh.length[0], x[1] * f.mesh.length[1], 0.0];
+            let t = traction(f, x, n, [0.0; 3]);
+            for c in 0..3 {
+                w = w.max((t[c] - exact[c]).abs());
+            }
+        }
+        w
+    };
+    let nu = f.cfg.nu;
+    let couette = worst(&f, [nu / l, 0.0, 0.0]);
+    let a = 1.0;
+    let mut g = channel([4, 4, nz], l, NO_SLIP, Forcing::None);
+    g.set_velocity(|p| [a * p[2] * (l - p[2]), 0.0, 0.0]);
+    let secant = nu * a * (l - 2.125 * dz);
+    let pois = worst(&g, [secant, 0.0, 0.0]);
+    let rel = (secant - nu * a * l) / (nu * a * l);
+    let p0 = 3.5;
+    let mut h = channel([4, 4, 8], 1.0, NO_SLIP, Forcing::None);
+    h.p.iter_mut().for_each(|p| *p = p0);
+    pressure_ghosts(&h.mesh, &h.cfg.boundaries, &mut h.p);
+    let pressure = worst(&h, [0.0, 0.0, -p0]);
+    let loc = local([0.3, -0.2, 0.7], n);
+    println!(
+        "normal probe: Couette error {couette:.1e}, Poiseuille secant error {rel:.4} (deviation \
+         from it {pois:.1e}), uniform pressure error {pressure:.1e}"
+    );
+    assert!(couette < 1e-12 * nu / l);
+    assert!(rel.abs() < 0.02);
+    assert!(pois < 1e-9 * nu * a * l);
+    assert!(pressure < 1e-12 * p0);
+    for (x, e) in loc.iter().zip([0.3, 0.7, -0.2]) {
+        assert!((x - e).abs() < 1e-15, "local {loc:?}");
+    }
+}
