@@ -548,6 +548,10 @@ fn plan_text(scene: &scene::Scene, estimate: &scene::budget::Estimate, sim: &Sim
                 "elements "
             } else if d.kind == "grid" {
                 "cells    "
+            } else if d.kind == "lattice" {
+                "nodes    "
+            } else if d.kind == "dem" {
+                "discs    "
             } else {
                 "particles"
             };
@@ -578,6 +582,13 @@ fn plan_text(scene: &scene::Scene, estimate: &scene::budget::Estimate, sim: &Sim
                     c.between[0],
                     c.between[1],
                     c.iterations
+                );
+            }
+            scene::schema::Interaction::LbmDem(c) => {
+                let _ = writeln!(
+                    s,
+                    "  lbm_dem          coupling {} (partially saturated nodes, {}×{} sub-samples, fluid radius {} r) with {}",
+                    c.between[0], c.samples, c.samples, c.fluid_radius, c.between[1]
                 );
             }
         }
@@ -626,6 +637,17 @@ fn work_unit(sim: &Simulation) -> &'static str {
         .flat_map(|p| p.describe())
         .map(|d| d.kind)
         .collect();
+    if !kinds.is_empty() && kinds.iter().all(|k| k == "lattice" || k == "dem") {
+        // Nodes are counted per driver step (a sub-cycled lattice counts its share).
+        return match (
+            kinds.iter().any(|k| k == "lattice"),
+            kinds.iter().any(|k| k == "dem"),
+        ) {
+            (true, false) => "node-updates",
+            (false, true) => "disc-steps",
+            _ => "item-steps (lattice nodes and discs)",
+        };
+    }
     let shells = kinds.iter().any(|k| k == "shell");
     let grids = kinds.iter().any(|k| k == "grid");
     let particles = kinds.iter().any(|k| k != "shell" && k != "grid");

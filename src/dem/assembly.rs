@@ -2,6 +2,8 @@
 
 use std::collections::HashMap;
 
+use serde::{Deserialize, Serialize};
+
 use super::platen::Platen;
 use crate::geom::cells::{CellList, Grid};
 
@@ -28,7 +30,7 @@ pub struct BondLaw {
     pub strength: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Bond {
     pub i: u32,
     pub j: u32,
@@ -38,7 +40,7 @@ pub struct Bond {
 }
 
 /// One bond failure: step, bond index, the force that broke it and the bond's direction.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Break {
     pub step: u64,
     pub bond: usize,
@@ -82,7 +84,83 @@ pub struct Assembly {
     pub steps: u64,
 }
 
+/// Everything of an assembly that changes during a run (checkpoints): the rest follows from
+/// the scene.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AssemblyState {
+    x: Vec<[f64; 2]>,
+    v: Vec<[f64; 2]>,
+    theta: Vec<f64>,
+    omega: Vec<f64>,
+    external: Vec<[f64; 2]>,
+    external_torque: Vec<f64>,
+    bonds: Vec<Bond>,
+    breaks: Vec<Break>,
+    platens: Vec<Platen>,
+    /// Shear springs sorted by pair, so that equal states give equal bytes.
+    shear: Vec<((u32, u32), f64)>,
+    dt_last: f64,
+    steps: u64,
+}
+
 impl Assembly {
+    /// The state a checkpoint keeps.
+    pub fn state(&self) -> AssemblyState {
+        let mut shear: Vec<((u32, u32), f64)> = self.shear.iter().map(|(k, v)| (*k, *v)).collect();
+        shear.sort_by_key(|e| e.0);
+        AssemblyState {
+            x: self.x.clone(),
+            v: self.v.clone(),
+            theta: self.theta.clone(),
+            omega: self.omega.clone(),
+            external: self.external.clone(),
+            external_torque: self.external_torque.clone(),
+            bonds: self.bonds.clone(),
+            breaks: self.breaks.clone(),
+            platens: self.platens.clone(),
+            shear,
+            dt_last: self.dt_last,
+            steps: self.steps,
+        }
+    }
+
+    /// Restores a state of [`Assembly::state`] taken from an assembly of the same discs.
+    pub fn set_state(&mut self, s: AssemblyState) -> Result<(), String> {
+        let n = self.len();
+        if s.x.len() != n || s.platens.len() != self.platens.len() {
+            return Err(format!(
+                "{} discs and {} platens in the checkpoint, {n} and {} in the scene",
+                s.x.len(),
+                s.platens.len(),
+                self.platens.len()
+            ));
+        }
+        if s.bonds
+            .iter()
+            .any(|b| b.i as usize >= n || b.j as usize >= n)
+        {
+            return Err("a bond of the checkpoint names a disc the scene lacks".into());
+        }
+        self.partners = vec![Vec::new(); n];
+        for b in s.bonds.iter().filter(|b| !b.broken) {
+            self.partners[b.i as usize].push(b.j);
+            self.partners[b.j as usize].push(b.i);
+        }
+        self.x = s.x;
+        self.v = s.v;
+        self.theta = s.theta;
+        self.omega = s.omega;
+        self.external = s.external;
+        self.external_torque = s.external_torque;
+        self.bonds = s.bonds;
+        self.breaks = s.breaks;
+        self.platens = s.platens;
+        self.shear = s.shear.into_iter().collect();
+        self.dt_last = s.dt_last;
+        self.steps = s.steps;
+        Ok(())
+    }
+
     /// Discs of `density` (kg/m³, unit depth) at `x` with `radius`, at rest.
     pub fn new(x: Vec<[f64; 2]>, radius: Vec<f64>, density: f64, contact: ContactLaw) -> Self {
         let n = x.len();

@@ -12,6 +12,8 @@
 
 pub mod assembly;
 pub mod coupling;
+pub mod lattice_coupling;
+pub mod part;
 pub mod platen;
 
 pub use assembly::{Assembly, BondLaw, Break, ContactLaw};

@@ -1,8 +1,10 @@
 //! Rigid axis-aligned platens: half-planes that push the elements along their inward normal,
 //! moving at a prescribed speed or servo-controlled to hold a stress.
 
+use serde::{Deserialize, Serialize};
+
 /// How a platen moves along its inward normal.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum PlatenControl {
     /// Prescribed speed along the inward normal, m/s.
     Velocity(f64),
@@ -15,7 +17,7 @@ pub enum PlatenControl {
     },
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Platen {
     /// Axis of the normal: 0 for x, 1 for y.
     pub axis: usize,

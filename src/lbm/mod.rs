@@ -9,6 +9,7 @@
 pub mod collision;
 pub mod d2q9;
 pub mod lattice;
+pub mod part;
 pub mod units;
 
 pub use collision::{Bgk, Collision, CollisionModel, Trt};

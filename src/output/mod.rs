@@ -7,6 +7,7 @@ pub mod atomic;
 pub mod csv;
 pub mod fit;
 pub mod glyphs;
+pub mod image;
 pub mod plot;
 pub mod pvd;
 pub mod vtk;

@@ -227,7 +227,7 @@ impl QuadMesh<'_> {
     }
 }
 
-fn fields_xml(s: &mut String, fields: &[Field]) {
+pub(crate) fn fields_xml(s: &mut String, fields: &[Field]) {
     for f in fields {
         match f {
             Field::Scalar { name, data } => {
@@ -288,11 +288,11 @@ pub fn write_unstructured(path: &Path, mesh: &QuadMesh) -> io::Result<()> {
     write_atomic(path, &unstructured_xml(mesh))
 }
 
-fn vec3_bytes(v: &[[f64; 3]]) -> Vec<u8> {
+pub(crate) fn vec3_bytes(v: &[[f64; 3]]) -> Vec<u8> {
     v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect()
 }
 
-fn data_array(s: &mut String, ty: &str, name: &str, components: usize, raw: &[u8]) {
+pub(crate) fn data_array(s: &mut String, ty: &str, name: &str, components: usize, raw: &[u8]) {
     let _ = write!(
         s,
         "        <DataArray type=\"{ty}\" Name=\"{}\" NumberOfComponents=\"{components}\" \

@@ -80,6 +80,18 @@ pub fn estimate(s: &Scene) -> Estimate {
         match p {
             Part::Shell(sh) => demands.push(shell_demand(s, &path, sh)),
             Part::Peri(pp) => demands.push(peri_demand(&path, pp)),
+            Part::LbmFluid(f) => {
+                let coupled = s
+                    .interactions
+                    .iter()
+                    .any(|i| matches!(i, Interaction::LbmDem(c) if c.between[0] == f.name));
+                let d = lbm_demand(&path, f, coupled);
+                if s.output.vtk {
+                    frame_points += d.items * LATTICE_FRAME_FACTOR;
+                }
+                demands.push(d);
+            }
+            Part::Dem(d) => demands.push(dem_demand(&path, d)),
             _ => {}
         }
     }
@@ -433,5 +445,49 @@ pub fn peri_demand(path: &KeyPath, pp: &PeriPart) -> Demand {
         // bond besides the final arrays.
         bytes: crate::peri::part::state_bytes(n, n * family, if solid { 0.0 } else { 2.0 * n })
             + n * family * 40.0,
+    }
+}
+
+/// Bytes per lattice node: two lattices of nine f64 (144 B) and the obstacle and row masks;
+/// with a coupled dem part also the partially saturated nodes (solid fraction, solid
+/// velocity, exchanged momentum, owner: 44 B), as `LbmPart::memory_bytes` counts them.
+pub const LBM_NODE_BYTES: f64 = 146.0;
+pub const LBM_COUPLED_NODE_BYTES: f64 = 44.0;
+
+/// A lattice frame holds about 2/3 of a liquid point's buffers per node (density, pressure,
+/// velocity and solid fraction, with the fields computed for them, and their base64 text).
+const LATTICE_FRAME_FACTOR: f64 = 0.7;
+
+pub fn lbm_demand(path: &KeyPath, f: &LbmFluidPart, coupled: bool) -> Demand {
+    let n = f.cells.iter().map(|&c| c as f64).product::<f64>();
+    let per = LBM_NODE_BYTES + if coupled { LBM_COUPLED_NODE_BYTES } else { 0.0 };
+    Demand {
+        path: path.key("cells"),
+        related: vec![],
+        what: "lattice nodes".into(),
+        items: n,
+        bytes: n * per,
+    }
+}
+
+/// Bytes per disc: positions, velocities, forces, loads, radii, masses (16 f64, as
+/// `DemPart::memory_bytes` counts them), the cell list, and about three bonds and three
+/// shear springs of 24 B each.
+pub const DEM_DISC_BYTES: f64 = 128.0 + 16.0 + 6.0 * 24.0;
+
+pub fn dem_demand(path: &KeyPath, d: &DemPart) -> Demand {
+    let mut n = d.discs.len() as f64;
+    let mut key = path.key("discs");
+    if let Some(l) = &d.lattice {
+        let per = |k: usize| ((l.upper[k] - l.lower[k]) / l.spacing).floor().max(0.0) + 1.0;
+        n += per(0) * per(1);
+        key = path.key("lattice").key("spacing");
+    }
+    Demand {
+        path: key,
+        related: vec![],
+        what: "discs".into(),
+        items: n,
+        bytes: n * DEM_DISC_BYTES,
     }
 }

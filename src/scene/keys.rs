@@ -6,6 +6,7 @@
 
 use serde::de::{self, Deserialize, Deserializer, Visitor};
 
+use super::lbm_keys::*;
 use super::schema;
 
 /// One key of a table.
@@ -19,7 +20,7 @@ pub struct Key {
     pub meaning: &'static str,
 }
 
-const fn key(
+pub(super) const fn key(
     name: &'static str,
     ty: &'static str,
     unit: &'static str,
@@ -161,6 +162,18 @@ pub fn sections() -> Vec<Section> {
             fields: f::<schema::PeriPart>,
         },
         Section {
+            table: "part",
+            kind: Some("lbm_fluid"),
+            keys: PART_LBM_FLUID,
+            fields: f::<schema::LbmFluidPart>,
+        },
+        Section {
+            table: "part",
+            kind: Some("dem"),
+            keys: PART_DEM,
+            fields: f::<schema::DemPart>,
+        },
+        Section {
             table: "interaction",
             kind: Some("gravity"),
             keys: INTERACTION_GRAVITY,
@@ -171,6 +184,12 @@ pub fn sections() -> Vec<Section> {
             kind: Some("contact"),
             keys: INTERACTION_CONTACT,
             fields: f::<schema::ContactSpec>,
+        },
+        Section {
+            table: "interaction",
+            kind: Some("lbm_dem"),
+            keys: INTERACTION_LBM_DEM,
+            fields: f::<schema::LbmDemSpec>,
         },
         Section {
             table: "probe",
@@ -207,6 +226,24 @@ pub fn sections() -> Vec<Section> {
             kind: Some("channel"),
             keys: PROBE_CHANNEL,
             fields: f::<schema::ChannelProbe>,
+        },
+        Section {
+            table: "probe",
+            kind: Some("lattice"),
+            keys: PROBE_LATTICE,
+            fields: f::<schema::LatticeProbe>,
+        },
+        Section {
+            table: "probe",
+            kind: Some("lattice_line"),
+            keys: PROBE_LATTICE_LINE,
+            fields: f::<schema::LatticeLineProbe>,
+        },
+        Section {
+            table: "probe",
+            kind: Some("dem"),
+            keys: PROBE_DEM,
+            fields: f::<schema::DemProbe>,
         },
         Section {
             table: "probe",

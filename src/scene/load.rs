@@ -372,13 +372,23 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "part",
-        &["sph", "walls", "shell", "peri", "grid_fluid"],
+        &[
+            "sph",
+            "walls",
+            "shell",
+            "peri",
+            "grid_fluid",
+            "lbm_fluid",
+            "dem",
+        ],
         |src, path, kind, v| {
             Ok(match kind {
                 "sph" => Part::Sph(typed(src, path, v)?),
                 "shell" => Part::Shell(typed(src, path, v)?),
                 "peri" => Part::Peri(typed(src, path, v)?),
                 "grid_fluid" => Part::GridFluid(typed(src, path, v)?),
+                "lbm_fluid" => Part::LbmFluid(typed(src, path, v)?),
+                "dem" => Part::Dem(typed(src, path, v)?),
                 _ => Part::Walls(typed(src, path, v)?),
             })
         },
@@ -387,10 +397,11 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
         src,
         &mut root,
         "interaction",
-        &["gravity", "contact"],
+        &["gravity", "contact", "lbm_dem"],
         |src, path, kind, v| {
             Ok(match kind {
                 "gravity" => Interaction::Gravity(typed(src, path, v)?),
+                "lbm_dem" => Interaction::LbmDem(typed(src, path, v)?),
                 _ => Interaction::Contact(typed(src, path, v)?),
             })
         },
@@ -407,6 +418,9 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
             "shell_energy",
             "rupture",
             "channel",
+            "lattice",
+            "lattice_line",
+            "dem",
         ],
         |src, path, kind, v| {
             Ok(match kind {
@@ -415,6 +429,9 @@ fn from_table(src: &Source, mut root: toml::Table) -> Result<Scene, SceneError> 
                 "shell_energy" => Probe::ShellEnergy(typed(src, path, v)?),
                 "rupture" => Probe::Rupture(typed(src, path, v)?),
                 "channel" => Probe::Channel(typed(src, path, v)?),
+                "lattice" => Probe::Lattice(typed(src, path, v)?),
+                "lattice_line" => Probe::LatticeLine(typed(src, path, v)?),
+                "dem" => Probe::Dem(typed(src, path, v)?),
                 "front" => Probe::Front(typed(src, path, v)?),
                 _ => Probe::WallForce(typed(src, path, v)?),
             })

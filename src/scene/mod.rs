@@ -3,6 +3,9 @@
 pub mod budget;
 pub mod keypath;
 pub mod keys;
+pub mod lbm_keys;
+pub mod lbm_schema;
+pub mod lbm_validate;
 pub mod load;
 pub mod overrides;
 pub mod schema;
@@ -25,7 +28,28 @@ pub fn build(scene: &Scene, out_dir: PathBuf) -> Simulation {
     parts.extend(crate::shell::build(scene));
     parts.extend(crate::peri::part::build(scene));
     parts.extend(crate::grid::part::build(scene));
+    parts.extend(crate::lbm::part::build(scene));
+    parts.extend(crate::dem::part::build(scene));
+    // The coupling sets the sub-cycling, hence the stable steps: before the driver sees them.
+    let mut couplings: Vec<Box<dyn crate::sim::part::Interaction>> = Vec::new();
+    for it in &scene.interactions {
+        if let schema::Interaction::LbmDem(c) = it {
+            let at = |n: &str| parts.iter().position(|p| p.name() == n);
+            if let (Some(f), Some(d)) = (at(&c.between[0]), at(&c.between[1]))
+                && let Some(k) = crate::dem::lattice_coupling::LatticeCoupling::new(
+                    &mut parts,
+                    f,
+                    d,
+                    c.fluid_radius,
+                    c.samples,
+                )
+            {
+                couplings.push(Box::new(k));
+            }
+        }
+    }
     let mut sim = Simulation::new(scene, parts, out_dir);
+    sim.interactions.extend(couplings);
     for it in &scene.interactions {
         if let schema::Interaction::Contact(c) = it {
             // Validated: the first name is an SPH part (the SPH system), the second a shell or

@@ -5,6 +5,8 @@
 
 use serde::Deserialize;
 
+pub use super::lbm_schema::*;
+
 /// `[run]`: clock, output schedule and domain.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -1192,6 +1194,8 @@ pub enum Part {
     Shell(ShellPart),
     Peri(PeriPart),
     GridFluid(GridFluidPart),
+    LbmFluid(LbmFluidPart),
+    Dem(DemPart),
 }
 
 impl Part {
@@ -1202,6 +1206,8 @@ impl Part {
             Part::Shell(p) => &p.name,
             Part::Peri(p) => &p.name,
             Part::GridFluid(p) => &p.name,
+            Part::LbmFluid(p) => &p.name,
+            Part::Dem(p) => &p.name,
         }
     }
 }
@@ -1221,6 +1227,7 @@ pub struct Gravity {
 pub enum Interaction {
     Gravity(Gravity),
     Contact(ContactSpec),
+    LbmDem(LbmDemSpec),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -1346,6 +1353,9 @@ pub enum Probe {
     NodeDisplacement(NodeDisplacementProbe),
     ShellEnergy(ShellEnergyProbe),
     Rupture(RuptureProbe),
+    Lattice(LatticeProbe),
+    LatticeLine(LatticeLineProbe),
+    Dem(DemProbe),
 }
 
 impl Probe {
@@ -1358,6 +1368,9 @@ impl Probe {
             Probe::ShellEnergy(p) => &p.name,
             Probe::Rupture(p) => &p.name,
             Probe::Channel(p) => &p.name,
+            Probe::Lattice(p) => &p.name,
+            Probe::LatticeLine(p) => &p.name,
+            Probe::Dem(p) => &p.name,
         }
     }
 

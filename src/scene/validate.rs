@@ -386,6 +386,8 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
             Part::Shell(sh) => shell_part(src, s, &p, sh)?,
             Part::Peri(pp) => peri_part(src, s, &p, pp)?,
             Part::GridFluid(g) => grid_part(src, s, &p, g)?,
+            Part::LbmFluid(f) => super::lbm_validate::fluid_part(src, s, &p, f)?,
+            Part::Dem(d) => super::lbm_validate::dem_part(src, s, &p, d)?,
         }
     }
 
@@ -407,6 +409,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     }
                 }
             }
+            Interaction::LbmDem(c) => super::lbm_validate::coupling(src, s, &p, c)?,
             Interaction::Contact(c) => {
                 if c.between.len() != 2 {
                     return Err(src.error(
@@ -535,6 +538,9 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                         "name a part with kind = \"grid_fluid\"",
                     ));
                 }
+            }
+            Probe::Lattice(_) | Probe::LatticeLine(_) | Probe::Dem(_) => {
+                super::lbm_validate::probe(src, s, &p, pr)?
             }
             Probe::Rupture(r) => {
                 if !matches!(s.part(&r.part), Some(Part::Shell(_) | Part::Peri(_))) {
@@ -1120,7 +1126,7 @@ fn gravity_acts_on(s: &Scene, part: &str) -> bool {
                     .as_ref()
                     .is_none_or(|ps| ps.iter().any(|p| p == part))
         }
-        Interaction::Contact(_) => false,
+        Interaction::Contact(_) | Interaction::LbmDem(_) => false,
     })
 }
 
@@ -1189,7 +1195,7 @@ fn duplicate_interaction(src: &Source, s: &Scene, i: usize, p: &KeyPath) -> Resu
     Ok(())
 }
 
-fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
+pub(super) fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -1197,7 +1203,7 @@ fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), Scene
     }
 }
 
-fn nonneg(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
+pub(super) fn nonneg(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -1205,7 +1211,12 @@ fn nonneg(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneEr
     }
 }
 
-fn vector(src: &Source, path: &KeyPath, v: &[f64], dim: usize) -> Result<(), SceneError> {
+pub(super) fn vector(
+    src: &Source,
+    path: &KeyPath,
+    v: &[f64],
+    dim: usize,
+) -> Result<(), SceneError> {
     if v.len() != dim {
         return Err(src.error(
             path,

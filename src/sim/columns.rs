@@ -42,6 +42,21 @@ pub fn probe(probe: &Probe, column: &str, dimension: usize) -> (&'static str, bo
             _ => ("", false),
         },
         Probe::Front(_) | Probe::NodeDisplacement(_) => ("m", false),
+        Probe::Lattice(_) => match suffix {
+            "ux" | "uy" => ("m/s", false),
+            "pressure" => ("Pa", false),
+            _ => ("1", false),
+        },
+        Probe::LatticeLine(_) => ("Pa", false),
+        Probe::Dem(_) => match suffix {
+            "broken_bonds" => ("", true),
+            "broken_fraction" => ("1", false),
+            "kinetic" => ("J/m", false),
+            "fluid_force_x" | "fluid_force_y" => ("N/m", false),
+            s if s.ends_with("_stress") => ("Pa", false),
+            s if s.ends_with("_position") => ("m", false),
+            _ => ("", false),
+        },
         Probe::WallForce(_) => (if dimension == 2 { "N/m" } else { "N" }, false),
         Probe::ShellEnergy(_) | Probe::Rupture(_) => match suffix {
             "kinetic" | "internal" | "hourglass" | "external_work" | "damping" | "plastic" => {

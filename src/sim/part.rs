@@ -196,6 +196,10 @@ pub trait Part: Send {
     }
     /// For tests and tools that need the concrete part.
     fn as_any(&self) -> &dyn std::any::Any;
+    /// The concrete part, mutable, for interactions that drive two parts of known kinds.
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        None
+    }
     fn save(&self) -> Vec<u8>;
     fn load(&mut self, bytes: &[u8]) -> Result<(), String>;
 }

@@ -41,7 +41,7 @@ fn gravity_on<const D: usize>(scene: &Scene, part: &str) -> [f64; D] {
                     }
                 }
             }
-            Interaction::Contact(_) => {}
+            Interaction::Contact(_) | Interaction::LbmDem(_) => {}
         }
     }
     g

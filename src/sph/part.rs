@@ -469,7 +469,10 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             Probe::NodeDisplacement(_)
             | Probe::ShellEnergy(_)
             | Probe::Rupture(_)
-            | Probe::Channel(_) => None,
+            | Probe::Channel(_)
+            | Probe::Lattice(_)
+            | Probe::LatticeLine(_)
+            | Probe::Dem(_) => None,
         }
     }
 

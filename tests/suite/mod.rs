@@ -16,6 +16,7 @@ mod hydrostatic;
 mod kernels;
 mod lbm;
 mod lbm_dem;
+mod lbm_driver;
 mod material;
 mod membrane;
 mod neighbours;

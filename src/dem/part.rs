@@ -1,0 +1,361 @@
+//! The discrete elements as a part of the driver: one explicit DEM step per driver step,
+//! probes, disc-and-bond frames and bit-exact checkpoints.
+
+use std::path::Path;
+use std::time::Instant;
+
+use super::assembly::{Assembly, AssemblyState, BondLaw, ContactLaw};
+use super::platen::{Platen, PlatenControl};
+use crate::output::image::{PointsAndLines, write_points_and_lines};
+use crate::output::vtk::{Field, FieldData};
+use crate::scene::Scene;
+use crate::scene::schema::{DemPart as Spec, Part as ScenePart, PlatenSide, Probe};
+use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
+
+pub struct DemPart {
+    name: String,
+    pub asm: Assembly,
+    /// The step a coupling imposes (a whole fraction of the fluid step); the assembly's own
+    /// stable step otherwise.
+    pub step: Option<f64>,
+    /// Step of the current driver step (set at the kick).
+    dt: f64,
+    /// Bonds each disc had at the start, for its broken fraction.
+    bonds_of: Vec<u32>,
+}
+
+/// One part per `[[part]] kind = "dem"` of a validated scene.
+pub fn build(scene: &Scene) -> Vec<Box<dyn Part>> {
+    scene
+        .parts
+        .iter()
+        .filter_map(|p| match p {
+            ScenePart::Dem(s) => Some(Box::new(DemPart::new(s)) as Box<dyn Part>),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Centres and radii of a validated entry: the listed discs, then the lattice row by row.
+pub fn discs(s: &Spec) -> (Vec<[f64; 2]>, Vec<f64>) {
+    let mut x: Vec<[f64; 2]> = s.discs.iter().map(|d| [d[0], d[1]]).collect();
+    let mut r: Vec<f64> = s.discs.iter().map(|d| d[2]).collect();
+    if let Some(l) = &s.lattice {
+        let per = |k: usize| ((l.upper[k] - l.lower[k]) / l.spacing + 1e-9).floor() as usize + 1;
+        for j in 0..per(1) {
+            for i in 0..per(0) {
+                let n = (j * per(0) + i) as u64;
+                // Uniform in [r_min, r_max] from a hash of the index: reproducible everywhere.
+                let u = 0.5 * (crate::grid::part::hash_noise(n) + 1.0);
+                x.push([
+                    l.lower[0] + i as f64 * l.spacing,
+                    l.lower[1] + j as f64 * l.spacing,
+                ]);
+                r.push(l.radius[0] + u * (l.radius[1] - l.radius[0]));
+            }
+        }
+    }
+    (x, r)
+}
+
+impl DemPart {
+    pub fn new(s: &Spec) -> Self {
+        let (x, r) = discs(s);
+        let contact = ContactLaw {
+            kn: s.normal_stiffness,
+            ks: s.shear_stiffness.unwrap_or(s.normal_stiffness),
+            friction: s.friction,
+            damping: s.damping,
+        };
+        let mut asm = Assembly::new(x, r, s.density, contact);
+        if let Some(b) = &s.bonds {
+            asm.bond_neighbours(
+                b.gap,
+                BondLaw {
+                    kb: b.stiffness,
+                    strength: b.strength,
+                },
+            );
+        }
+        asm.platens = s
+            .platens
+            .iter()
+            .map(|p| Platen {
+                axis: p.axis.index(),
+                side: if p.side == PlatenSide::Lower {
+                    1.0
+                } else {
+                    -1.0
+                },
+                position: p.position,
+                length: p.length,
+                control: match (p.velocity, p.stress) {
+                    (Some(v), _) => PlatenControl::Velocity(v),
+                    (None, Some(target)) => PlatenControl::Stress {
+                        target,
+                        gain: p.gain.unwrap_or(0.0),
+                        max_speed: p.max_speed.unwrap_or(0.0),
+                    },
+                    (None, None) => unreachable!("validated: velocity or stress"),
+                },
+                force: 0.0,
+            })
+            .collect();
+        asm.gravity = s.gravity.as_ref().map(|g| [g[0], g[1]]);
+        if s.fixed {
+            asm.driven = (0..asm.len()).map(|i| (i, [0.0; 2])).collect();
+        }
+        let mut bonds_of = vec![0u32; asm.len()];
+        for b in &asm.bonds {
+            bonds_of[b.i as usize] += 1;
+            bonds_of[b.j as usize] += 1;
+        }
+        DemPart {
+            name: s.name.clone(),
+            asm,
+            step: None,
+            dt: 0.0,
+            bonds_of,
+        }
+    }
+
+    /// Share of the initial bonds that are broken, per disc (0 for a disc without bonds).
+    pub fn broken_fraction(&self) -> Vec<f64> {
+        let mut broken = vec![0u32; self.asm.len()];
+        for b in self.asm.bonds.iter().filter(|b| b.broken) {
+            broken[b.i as usize] += 1;
+            broken[b.j as usize] += 1;
+        }
+        broken
+            .iter()
+            .zip(&self.bonds_of)
+            .map(|(&b, &n)| if n > 0 { b as f64 / n as f64 } else { 0.0 })
+            .collect()
+    }
+
+    fn write_discs(&self, path: &Path) -> std::io::Result<()> {
+        let a = &self.asm;
+        let points: Vec<[f64; 3]> = a.x.iter().map(|p| [p[0], p[1], 0.0]).collect();
+        let velocity: Vec<[f64; 3]> = a.v.iter().map(|v| [v[0], v[1], 0.0]).collect();
+        let lines: Vec<[u32; 2]> = a
+            .bonds
+            .iter()
+            .filter(|b| !b.broken)
+            .map(|b| [b.i, b.j])
+            .collect();
+        let broken = self.broken_fraction();
+        write_points_and_lines(
+            path,
+            &PointsAndLines {
+                points: &points,
+                lines: &lines,
+                point_fields: vec![
+                    Field::Scalar {
+                        name: "radius",
+                        data: FieldData::F64(&a.radius),
+                    },
+                    Field::Vector {
+                        name: "velocity",
+                        data: &velocity,
+                    },
+                    Field::Scalar {
+                        name: "angular_velocity",
+                        data: FieldData::F64(&a.omega),
+                    },
+                    Field::Scalar {
+                        name: "broken_bond_fraction",
+                        data: FieldData::F64(&broken),
+                    },
+                ],
+            },
+        )
+    }
+}
+
+impl Part for DemPart {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn describe(&self) -> Vec<Description> {
+        let a = &self.asm;
+        let (rmin, rmax) = a
+            .radius
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| {
+                (lo.min(r), hi.max(r))
+            });
+        let bonds = match a.bond_law {
+            Some(b) => format!(
+                "{} bonds (k_b {:.3e} N/m, strength {:.3e} N/m)",
+                a.bonds.len(),
+                b.kb,
+                b.strength
+            ),
+            None => "no bonds".into(),
+        };
+        let c = &a.contact;
+        vec![Description {
+            name: self.name.clone(),
+            kind: "dem".into(),
+            count: a.len(),
+            detail: format!(
+                "discs r {rmin:.3e}–{rmax:.3e} m; k_n {:.3e}, k_s {:.3e} N/m, μ {}, ζ {}; \
+                 {bonds}; {} platens; {}step {:.4e} s (own stable step {:.4e} s)",
+                c.kn,
+                c.ks,
+                c.friction,
+                c.damping,
+                a.platens.len(),
+                if a.driven.len() == a.len() {
+                    "held fixed; "
+                } else {
+                    ""
+                },
+                self.stable_dt(),
+                a.stable_dt()
+            ),
+        }]
+    }
+
+    fn count(&self) -> usize {
+        self.asm.len()
+    }
+
+    fn memory_bytes(&self) -> usize {
+        // Positions, velocities, forces, radii, masses, external loads: about 16 f64 a disc;
+        // bonds 24 B each.
+        self.asm.len() * 16 * 8 + self.asm.bonds.len() * 24
+    }
+
+    fn init(&mut self, _timers: &mut Timers) -> Result<(), Failure> {
+        self.check()
+    }
+
+    fn stable_dt(&self) -> f64 {
+        self.step.unwrap_or_else(|| self.asm.stable_dt())
+    }
+
+    fn kick(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
+    fn drift(&mut self, _dt: f64) {}
+
+    /// The whole DEM step (forces at x_n, then v and x), after the coupling has set the
+    /// fluid's force.
+    fn forces(&mut self, timers: &mut Timers) -> Result<(), Failure> {
+        let t0 = Instant::now();
+        self.asm.step(self.dt);
+        Timers::lap(&mut timers.forces, t0);
+        Ok(())
+    }
+
+    fn correct(&mut self, _dt: f64) {}
+
+    fn check(&self) -> Result<(), Failure> {
+        let bad: Vec<usize> = (0..self.asm.len())
+            .filter(|&i| {
+                !(self.asm.x[i][0].is_finite()
+                    && self.asm.x[i][1].is_finite()
+                    && self.asm.v[i][0].is_finite()
+                    && self.asm.v[i][1].is_finite())
+            })
+            .collect();
+        if bad.is_empty() {
+            return Ok(());
+        }
+        Err(Failure {
+            kind: FailureKind::NotFinite,
+            message: format!(
+                "{} discs have a non-finite position or velocity (the step is too large for \
+                 the stiffness, or the fluid force diverged)",
+                bad.len()
+            ),
+            items: bad,
+        })
+    }
+
+    fn probe(&self, probe: &Probe) -> Option<Vec<(String, f64)>> {
+        let Probe::Dem(d) = probe else {
+            return None;
+        };
+        if d.part != self.name {
+            return None;
+        }
+        let a = &self.asm;
+        let total = a.bonds.len();
+        let broken = a.broken_bonds();
+        let ff = a
+            .external
+            .iter()
+            .fold([0.0; 2], |s, f| [s[0] + f[0], s[1] + f[1]]);
+        let mut cols = vec![
+            (format!("{}.broken_bonds", d.name), broken as f64),
+            (
+                format!("{}.broken_fraction", d.name),
+                if total > 0 {
+                    broken as f64 / total as f64
+                } else {
+                    0.0
+                },
+            ),
+            (format!("{}.kinetic", d.name), a.kinetic_energy()),
+            (format!("{}.fluid_force_x", d.name), ff[0]),
+            (format!("{}.fluid_force_y", d.name), ff[1]),
+        ];
+        for (k, p) in a.platens.iter().enumerate() {
+            cols.push((format!("{}.platen{k}_stress", d.name), p.stress()));
+            cols.push((format!("{}.platen{k}_position", d.name), p.position));
+        }
+        Some(cols)
+    }
+
+    fn globals(&self) -> Globals {
+        let a = &self.asm;
+        let g = a.gravity.unwrap_or([0.0; 2]);
+        let mut potential = 0.0;
+        let mut vmax = 0.0f64;
+        for i in 0..a.len() {
+            potential -= a.mass[i] * (g[0] * a.x[i][0] + g[1] * a.x[i][1]);
+            vmax = vmax.max(a.v[i][0].hypot(a.v[i][1]));
+        }
+        Globals {
+            kinetic: a.kinetic_energy(),
+            potential,
+            mass: a.mass.iter().sum(),
+            max_pressure: f64::NEG_INFINITY,
+            max_speed: vmax,
+        }
+    }
+
+    fn write_frame(&self, dir: &Path, frame: usize) -> std::io::Result<Vec<String>> {
+        let file = format!("{}_{frame:06}.vtp", self.name);
+        self.write_discs(&dir.join(&file))?;
+        Ok(vec![file])
+    }
+
+    fn write_failure(&self, dir: &Path, _failure: &Failure) -> std::io::Result<Vec<String>> {
+        let file = format!("failure_{}.vtp", self.name);
+        self.write_discs(&dir.join(&file))?;
+        Ok(vec![file])
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
+
+    fn save(&self) -> Vec<u8> {
+        postcard::to_stdvec(&self.asm.state()).unwrap_or_default()
+    }
+
+    fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let s: AssemblyState =
+            postcard::from_bytes(bytes).map_err(|e| format!("unreadable dem state: {e}"))?;
+        self.asm.set_state(s)
+    }
+}

@@ -1,0 +1,290 @@
+//! The lattice fluid and the discrete elements on the driver: scene keys, the coupling as an
+//! interaction, frames, probes and bit-exact restart.
+
+use rupture::dem::part::DemPart;
+use rupture::lbm::Psm;
+use rupture::lbm::part::LbmPart;
+use rupture::scene;
+
+use super::common;
+
+/// Plane Poiseuille flow between halfway bounce-back walls 20 nodes apart, driven by a body
+/// force: H = 1 mm, ν = 1e-6 m²/s, g = F/ρ = 0.01 m/s², mean velocity g H²/(12 ν).
+const CHANNEL: &str = r#"[run]
+dimension = 2
+end_time = 2.0
+output_interval = 1.0
+[[part]]
+kind = "lbm_fluid"
+name = "water"
+cells = [4, 20]
+spacing = 5e-5
+viscosity = 1e-6
+tau = 0.8
+south = { kind = "wall" }
+north = { kind = "wall" }
+body_force = [10.0, 0.0]
+[[probe]]
+kind = "lattice"
+name = "flow"
+part = "water"
+[[probe]]
+kind = "lattice_line"
+name = "p"
+part = "water"
+from = [1e-4, 0.0]
+to = [1e-4, 1e-3]
+count = 3
+[output]
+vtk = false
+"#;
+
+/// TRT with Λ = 3/16 puts the exact parabola on the nodes with the walls half-way between
+/// nodes, so the mean of the node velocities is the midpoint sum of the parabola,
+/// g H²/(12 ν) (1 + 1/(2 N²)) for N nodes across, to round-off; after 2 H²/ν the start-up
+/// transient, decaying as exp(−π² ν t/H²), is below 3e-9 of it. Tolerance 1e-6 relative
+/// (the 1/(2N²) = 1.25e-3 of the midpoint sum is resolved 1000 times over).
+#[test]
+fn lbm_driver_poiseuille_mean_velocity_matches_analytic() {
+    let dir = common::tempdir();
+    let mut sim = common::build(CHANNEL, &[], dir.path());
+    sim.run().expect("run");
+    let ux = *common::probe(&sim, "flow.ux").last().unwrap();
+    let (g, h, nu) = (0.01, 1e-3, 1e-6);
+    let exact = g * h * h / (12.0 * nu) * (1.0 + 1.0 / (2.0 * 20.0f64.powi(2)));
+    assert!(
+        (ux / exact - 1.0).abs() < 1e-6,
+        "mean velocity {ux:e} m/s against {exact:e} m/s"
+    );
+    // Body force only: the pressure stays at the reference (round-off), along the line too.
+    let p = common::probe(&sim, "p.1");
+    assert!(p.last().unwrap().abs() < 1e-9, "pressure {:?} Pa", p.last());
+    assert!(*common::probe(&sim, "flow.mach").last().unwrap() < 0.1);
+}
+
+/// A fixed disc of radius 0.6 mm in a periodic 2 × 2 mm cell (20 × 20 nodes), the fluid driven
+/// by F = 10 N/m³ along x. At steady state the momentum balance of the whole cell is exact:
+/// the drag on the disc equals the driving force on the fluid, F Δx² Σ (1 − B) per metre of
+/// depth (B the Noble–Torczynski weight of each node: the partially saturated nodes feel the
+/// body force only on their fluid share). After 12 000 steps (about 6 viscous times L²/ν)
+/// the balance holds to 1e-4; asserted to 1e-3.
+#[test]
+fn lbm_driver_fixed_disc_drag_equals_the_driving_force() {
+    let text = r#"[run]
+dimension = 2
+end_time = 20.0
+output_interval = 20.0
+[[part]]
+kind = "lbm_fluid"
+name = "water"
+cells = [20, 20]
+spacing = 1e-4
+viscosity = 1e-6
+tau = 1.0
+body_force = [10.0, 0.0]
+[[part]]
+kind = "dem"
+name = "disc"
+density = 2650.0
+normal_stiffness = 10.0
+fixed = true
+discs = [[1e-3, 1e-3, 6e-4]]
+[[interaction]]
+kind = "lbm_dem"
+between = ["water", "disc"]
+[[probe]]
+kind = "dem"
+name = "disc"
+part = "disc"
+[[probe]]
+kind = "lattice"
+name = "flow"
+part = "water"
+[output]
+vtk = false
+"#;
+    let dir = common::tempdir();
+    let mut sim = common::build(text, &[], dir.path());
+    sim.run().expect("run");
+    let fluid = sim.parts[0].as_any().downcast_ref::<LbmPart>().unwrap();
+    let psm = fluid.lattice.geo.psm.as_ref().expect("the disc is drawn");
+    let tau = fluid.units.tau;
+    let share: f64 = psm
+        .fraction
+        .iter()
+        .map(|&e| 1.0 - Psm::weight(e, tau))
+        .sum();
+    let driving = 10.0 * 1e-8 * share;
+    let drag = *common::probe(&sim, "disc.fluid_force_x").last().unwrap();
+    assert!(
+        (drag / driving - 1.0).abs() < 1e-3,
+        "drag {drag:e} N/m against the driving force {driving:e} N/m"
+    );
+    let lift = *common::probe(&sim, "disc.fluid_force_y").last().unwrap();
+    assert!(lift.abs() < 1e-6 * drag, "lift {lift:e} N/m");
+    let disc = sim.parts[1].as_any().downcast_ref::<DemPart>().unwrap();
+    assert_eq!(disc.asm.x[0], [1e-3, 1e-3], "a fixed disc stays put");
+}
+
+/// Bonded discs falling under gravity through water onto a platen: the DEM step is 50 times
+/// smaller than the fluid step (sub-cycling). A run continued from its checkpoint at 0.01 s
+/// ends in the same bytes as the uninterrupted one; the frames are ImageData for the lattice
+/// and PolyData with one line per intact bond for the discs.
+const COUPLED: &str = r#"[run]
+dimension = 2
+end_time = 0.02
+output_interval = 0.01
+[[part]]
+kind = "lbm_fluid"
+name = "water"
+cells = [40, 40]
+spacing = 1e-4
+viscosity = 1e-6
+tau = 0.8
+south = { kind = "wall" }
+north = { kind = "wall" }
+[[part]]
+kind = "dem"
+name = "grains"
+density = 2650
+normal_stiffness = 1e5
+damping = 0.1
+gravity = [0.0, -9.81]
+lattice = { lower = [0.0008, 0.001], upper = [0.0032, 0.0024], spacing = 0.0008, radius = [0.00035, 0.0004] }
+bonds = { stiffness = 1e5, strength = 0.5, gap = 0.0001 }
+platens = [{ axis = "y", side = "lower", position = 0.0003, length = 0.004, velocity = 0.0 }]
+[[interaction]]
+kind = "lbm_dem"
+between = ["water", "grains"]
+fluid_radius = 0.8
+[[probe]]
+kind = "dem"
+name = "pack"
+part = "grains"
+[[probe]]
+kind = "lattice_line"
+name = "p"
+part = "water"
+from = [0.002, 0.0001]
+to = [0.002, 0.0039]
+count = 5
+"#;
+
+#[test]
+fn lbm_driver_coupled_restart_is_bit_exact() {
+    let dir = common::tempdir();
+    let a_dir = dir.path().join("a");
+    let mut a = common::build(COUPLED, &["run.checkpoint_interval=0.01"], &a_dir);
+    a.run().expect("uninterrupted run");
+    let fluid = a.parts[0].as_any().downcast_ref::<LbmPart>().unwrap();
+    assert_eq!(
+        fluid.substeps, 50,
+        "sub-cycled: the DEM step is 1/50 of the fluid's"
+    );
+    let grains = a.parts[1].as_any().downcast_ref::<DemPart>().unwrap();
+    let fell = grains.asm.x.iter().all(|x| x[1] < 0.0024);
+    assert!(fell, "the discs fall");
+    // Until the pack lands on the platen (about 10 ms) the water holds it back.
+    let force = common::probe(&a, "pack.fluid_force_y");
+    assert!(
+        force[1..10].iter().all(|&f| f > 0.0),
+        "the water holds the falling discs back: {force:?}"
+    );
+    let checkpoint = a_dir.join("checkpoint.bin");
+    let b_dir = dir.path().join("b");
+    std::fs::create_dir_all(&b_dir).unwrap();
+    let mut b = common::build(COUPLED, &[], &b_dir);
+    b.restore(&checkpoint).expect("restore");
+    assert!(
+        b.time() >= 0.01 && b.time() < 0.02,
+        "restored at {}",
+        b.time()
+    );
+    b.run().expect("continued run");
+    assert_eq!(a.step_count(), b.step_count());
+    let state = |s: &rupture::sim::Simulation| -> Vec<Vec<u8>> {
+        s.parts.iter().map(|p| p.save()).collect()
+    };
+    assert!(state(&a) == state(&b), "the continued run differs");
+    let rows = |s: &rupture::sim::Simulation| s.probe_series.as_ref().unwrap().rows().to_vec();
+    assert_eq!(rows(&a), rows(&b), "probe histories differ");
+
+    let vti = std::fs::read_to_string(a_dir.join("water_000002.vti")).unwrap();
+    assert!(vti.contains("type=\"ImageData\"") && vti.contains("Name=\"solid_fraction\""));
+    let vtp = std::fs::read_to_string(a_dir.join("grains_000002.vtp")).unwrap();
+    let intact = grains.asm.bonds.iter().filter(|b| !b.broken).count();
+    assert!(intact > 0);
+    assert!(
+        vtp.contains(&format!("NumberOfLines=\"{intact}\"")) && vtp.contains("Name=\"radius\""),
+        "one line per intact bond"
+    );
+}
+
+/// `rupture check` of the coupled scene prints τ, the step, the sub-cycling and the cost; a
+/// lattice at τ = 0.505 gets a warning.
+#[test]
+fn lbm_driver_plan_names_tau_mach_and_cost() {
+    let plan = |set: &[&str]| -> String {
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let sc = scene::parse("plan.toml", COUPLED, &set).unwrap();
+        let sim = scene::build(&sc, common::tempdir().path().to_path_buf());
+        sim.parts
+            .iter()
+            .flat_map(|p| p.describe())
+            .map(|d| d.detail)
+            .collect()
+    };
+    let text = plan(&[]);
+    for w in [
+        "τ = 0.8000",
+        "Ma = ",
+        "node-updates/s",
+        "one fluid step per 50",
+    ] {
+        assert!(text.contains(w), "`{w}` missing in:\n{text}");
+    }
+    assert!(!text.contains("WARNING"), "{text}");
+    let text = plan(&["part[0].tau=0.505"]);
+    assert!(text.contains("WARNING: τ = 0.5050"), "{text}");
+}
+
+/// Bad lattice and disc keys are located errors naming the key and a fix.
+#[test]
+fn lbm_driver_bad_keys_are_located_errors() {
+    let cases: [(&str, &str, &str); 6] = [
+        ("tau = 0.8", "tau = 0.5", "part[0].tau"),
+        (
+            "south = { kind = \"wall\" }",
+            "south = { kind = \"pressure\", pressure = 1.0 }",
+            "part[0].south.kind",
+        ),
+        ("dimension = 2", "dimension = 3", "run.dimension"),
+        (
+            "between = [\"water\", \"grains\"]",
+            "between = [\"grains\", \"water\"]",
+            "interaction[0].between[0]",
+        ),
+        (
+            "fluid_radius = 0.8",
+            "fluid_radius = 1.5",
+            "interaction[0].fluid_radius",
+        ),
+        (
+            "velocity = 0.0 }",
+            "velocity = 0.0, stress = 1.0 }",
+            "part[1].platens[0]",
+        ),
+    ];
+    for (old, new, path) in cases {
+        assert_eq!(COUPLED.matches(old).count(), 1, "{old}");
+        let text = COUPLED.replacen(old, new, 1);
+        let e = scene::parse("bad.toml", &text, &[]).expect_err(new);
+        let shown = e.to_string();
+        assert_eq!(
+            e.path.as_ref().map(|p| p.to_string()).as_deref(),
+            Some(path),
+            "{shown}"
+        );
+        assert!(e.line > 0 && !e.fix.trim().is_empty(), "{shown}");
+    }
+}
