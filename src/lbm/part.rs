@@ -311,14 +311,8 @@ impl Part for LbmPart {
     }
 
     fn memory_bytes(&self) -> usize {
+        // The lattice counts its partially saturated nodes and exchanged momentum itself.
         self.lattice.memory_bytes()
-            + self.lattice.exchange.len() * 16
-            + self
-                .lattice
-                .geo
-                .psm
-                .as_ref()
-                .map_or(0, |p| p.fraction.len() * 24)
     }
 
     fn init(&mut self, _timers: &mut Timers) -> Result<(), Failure> {
