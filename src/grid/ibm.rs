@@ -89,6 +89,10 @@ pub struct Ibm {
     /// Force per unit mass on the fluid at each marker, summed over the passes of the last
     /// sub-stage [m/s²].
     pub force: Vec<[f64; 3]>,
+    /// Σ_s c_s F_l,s over the sub-stages of the current step (Σ c_s = 1): the momentum the
+    /// forcing added over the step per Δt. The last sub-stage's force alone is off by the
+    /// slip the stages leave (≈ 5 % for a bed under Couette flow).
+    pub step_force: Vec<[f64; 3]>,
     /// Largest and root-mean-square |V_l − U_l| after the last pass of the last sub-stage,
     /// before the projection [m/s].
     pub slip_max: f64,
@@ -117,6 +121,7 @@ impl Ibm {
         Ok(Ibm {
             iterations,
             force: Vec::new(),
+            step_force: Vec::new(),
             slip_max: 0.0,
             slip_rms: 0.0,
         })
@@ -259,6 +264,15 @@ impl Ibm {
                 }
             }
             fluid.apply_bc();
+        }
+        if s == 0 || self.step_force.len() != markers.len() {
+            self.step_force = vec![[0.0; 3]; markers.len()];
+        }
+        let cs = RK3[s].0 + RK3[s].1;
+        for (a, f) in self.step_force.iter_mut().zip(&self.force) {
+            for c in 0..3 {
+                a[c] += cs * f[c];
+            }
         }
         let n = markers.len().max(1) as f64;
         let mag = |d: &[f64; 3]| dot(*d, *d).sqrt();

@@ -321,3 +321,79 @@ fn normal_probe_flat_bed_stresses() {
         assert!((x - e).abs() < 1e-15, "local {loc:?}");
     }
 }
+
+/// A PD bed under Couette flow, coupled in every RK3 sub-stage (`BedCoupling`): a bed of
+/// 8 × 8 × 5 particles of the grid spacing (3 fixed layers, E = 1e4 in the test's
+/// units, so the bed's strain is ~1e-4 and its step ≥ the fluid's) under a lid moving at U
+/// 16 cells above the ground, from rest over two diffusion times of the gap.
+/// - The markers are the 64 particles of the top layer (a flat face flags one layer).
+/// - Momentum: the forcing's force on the bed over the last step, −ρΣ_l F̄_lΔV_l with F̄ the
+///   sub-stage average Σ_s c_s F_s, equals the walls' shear force on the fluid,
+///   −ρ(τ_lower + τ_upper)A, less the fluid's momentum gain dM/dt over that step, within 1 %
+///   (the flow is steady: the gain is ~1e-7 of the force; the last sub-stage's force alone
+///   reads 5 % low, by the slip the sub-stages leave).
+/// - Probes: the mean probed shear on the top layer reads the lid's shear times
+///   (l_p − s)/l_p, s ≈ Δz/3 the direct-forcing wall's shift into the fluid (docs/ibm.md):
+///   ≈ 0.83; asserted in [0.75, 1.0], which a wrong density, probe length or sign misses.
+/// - The bed is sheared forward: the top layer's mean x displacement is positive and below 3
+///   times the static estimate τ·2Δs/μ_s (μ_s = 0.4E at ν_s = ¼; an undamped start overshoots
+///   up to 2×, the lattice's surface layers are softer than the continuum).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn bed_under_couette_flow_coupled() {
+    use rupture::grid::bed_coupling::BedCoupling;
+    use rupture::peri::bed::{Bed, BedSpec};
+    use rupture::peri::{Pmb, Quadrature};
+    let nz = 16;
+    let dz = 1.0 / nz as f64;
+    let mut f = channel([8, 8, nz], 1.0, Wall::NoSlip([1.0, 0.0]), Forcing::None);
+    f.set_velocity(|_| [0.0; 3]);
+    let young = 1e4;
+    let mut bed = Bed::new(BedSpec {
+        cells: [8, 8, 5],
+        spacing: dz,
+        origin: [0.0; 3],
+        horizon_ratio: 3.0,
+        fixed_layers: 3,
+        material: Pmb::solid_3d_from_youngs(young, 1.0, 3.0 * dz, 5.0).unbreakable(),
+        periodic: [true; 2],
+        quadrature: Quadrature::Full,
+    })
+    .unwrap();
+    let mut c = BedCoupling::new(&f, &bed, 3, 1.0).unwrap();
+    assert_eq!(c.markers.len(), 64);
+    assert!(c.markers.iter().all(|&i| i >= 4 * 64));
+    let dt = f.stable_dt().min(bed.stable_dt());
+    let gap = 1.0 - 5.0 * dz;
+    let steps = (2.0 * gap * gap / dt).ceil() as usize;
+    for _ in 1..steps {
+        c.step(&mut f, &mut bed, dt);
+    }
+    let volume = f.mesh.volume();
+    let m0 = f.bulk_velocity() * volume;
+    c.step(&mut f, &mut bed, dt);
+    let gain = (f.bulk_velocity() * volume - m0) / dt;
+    let ws = f.wall_shear();
+    let area = f.mesh.length[0] * f.mesh.length[1];
+    let balance = -(ws[0] + ws[1]) * area;
+    let on_bed = c.ibm_force_on_bed(&bed);
+    let lid = -ws[1];
+    let probed = c.traction.iter().map(|t| t[0]).sum::<f64>() / c.traction.len() as f64;
+    let top: f64 = (4 * 64..5 * 64).map(|i| bed.u[i][0]).sum::<f64>() / 64.0;
+    let estimate = lid * 2.0 * dz / (0.4 * young);
+    println!(
+        "coupled bed: {steps} steps; force on the bed {:.5} vs wall balance {balance:.5} less \
+         the momentum gain {gain:.2e}; probed \
+         shear / lid shear {:.4}; top-layer displacement {top:.3e} (static estimate \
+         {estimate:.3e}); slip max {:.2e}",
+        on_bed[0],
+        probed / lid,
+        c.ibm.slip_max
+    );
+    assert!(
+        (on_bed[0] - balance).abs() < 0.01 * balance.abs(),
+        "momentum"
+    );
+    assert!((0.75..=1.0).contains(&(probed / lid)), "probe ratio");
+    assert!(top > 0.0 && top < 3.0 * estimate, "displacement {top}");
+}
