@@ -5,6 +5,8 @@
 
 use serde::Deserialize;
 
+pub use super::lbm_schema::*;
+
 /// `[run]`: clock, output schedule and domain.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -68,6 +70,13 @@ impl Axis {
     }
 }
 
+impl std::fmt::Display for Axis {
+    /// The scene's word: `x`, `y`, `z`.
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(["x", "y", "z"][self.index()])
+    }
+}
+
 /// A face of a box: `"-x"`, `"+y"`, ...
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 pub enum Face {
@@ -96,6 +105,14 @@ impl Face {
             Face::MinusZ => (2, 0),
             Face::PlusZ => (2, 1),
         }
+    }
+}
+
+impl std::fmt::Display for Face {
+    /// The scene's word: `-x`, `+y`, ...
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        let (axis, side) = self.axis_side();
+        write!(f, "{}{}", ["-", "+"][side], ["x", "y", "z"][axis])
     }
 }
 
@@ -425,6 +442,18 @@ pub enum ShellBoundary {
     Free,
 }
 
+impl std::fmt::Display for ShellBoundary {
+    /// The scene's word: `clamped`, `simply_supported`, ...
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            ShellBoundary::Clamped => "clamped",
+            ShellBoundary::SimplySupported => "simply_supported",
+            ShellBoundary::SimplySupportedHard => "simply_supported_hard",
+            ShellBoundary::Free => "free",
+        })
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum PressureHistory {
@@ -530,8 +559,8 @@ pub enum ShellElement {
     Quad4,
 }
 
-/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }`:
-/// exactly one selector.
+/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }
+/// | { group = "name" }`: exactly one selector.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeSelector {
@@ -548,6 +577,9 @@ pub struct NodeSelector {
     /// Nodes within a distance of a plane (initial positions).
     #[serde(default)]
     pub plane: Option<PlaneSpec>,
+    /// The nodes of a Gmsh physical group (points, curves or surfaces) of that name.
+    #[serde(default)]
+    pub group: Option<String>,
 }
 
 /// `plane = { point = [..], normal = [..], distance = d }`: the nodes x with
@@ -1192,6 +1224,8 @@ pub enum Part {
     Shell(ShellPart),
     Peri(PeriPart),
     GridFluid(GridFluidPart),
+    LbmFluid(LbmFluidPart),
+    Dem(DemPart),
 }
 
 impl Part {
@@ -1202,6 +1236,8 @@ impl Part {
             Part::Shell(p) => &p.name,
             Part::Peri(p) => &p.name,
             Part::GridFluid(p) => &p.name,
+            Part::LbmFluid(p) => &p.name,
+            Part::Dem(p) => &p.name,
         }
     }
 }
@@ -1221,6 +1257,7 @@ pub struct Gravity {
 pub enum Interaction {
     Gravity(Gravity),
     Contact(ContactSpec),
+    LbmDem(LbmDemSpec),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -1346,6 +1383,9 @@ pub enum Probe {
     NodeDisplacement(NodeDisplacementProbe),
     ShellEnergy(ShellEnergyProbe),
     Rupture(RuptureProbe),
+    Lattice(LatticeProbe),
+    LatticeLine(LatticeLineProbe),
+    Dem(DemProbe),
 }
 
 impl Probe {
@@ -1358,6 +1398,9 @@ impl Probe {
             Probe::ShellEnergy(p) => &p.name,
             Probe::Rupture(p) => &p.name,
             Probe::Channel(p) => &p.name,
+            Probe::Lattice(p) => &p.name,
+            Probe::LatticeLine(p) => &p.name,
+            Probe::Dem(p) => &p.name,
         }
     }
 

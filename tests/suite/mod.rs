@@ -18,6 +18,7 @@ mod ibm;
 mod kernels;
 mod lbm;
 mod lbm_dem;
+mod lbm_driver;
 mod material;
 mod membrane;
 mod neighbours;
