@@ -110,9 +110,21 @@ pub fn study(
             _ => None,
         })
         .collect();
-    if sph_spacing.is_none() && shells.is_empty() && grids.is_empty() {
+    // A lattice fluid is refined at fixed τ (diffusive scaling, Δt ∝ Δx²) over the same box.
+    let lattices: Vec<(usize, [usize; 2], f64, Option<f64>)> = base
+        .parts
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| match p {
+            scene::schema::Part::LbmFluid(l) => {
+                Some((i, [l.cells[0], l.cells[1]], l.spacing, l.time_step))
+            }
+            _ => None,
+        })
+        .collect();
+    if sph_spacing.is_none() && shells.is_empty() && grids.is_empty() && lattices.is_empty() {
         bail!(
-            "{}: the scene has neither [sph] nor a shell mesh nor a grid fluid to refine",
+            "{}: the scene has neither [sph] nor a shell mesh nor a grid or lattice fluid to refine",
             path.display()
         );
     }
@@ -146,6 +158,17 @@ pub fn study(
                 .collect();
             set.push(format!("part[{i}].cells=[{}, {}, {}]", c[0], c[1], c[2]));
         }
+        let mut lattice_spacing = None;
+        for (i, cells, dx, dt) in &lattices {
+            let c = cells.map(|n| ((n as f64 / coarsen).round() as usize).max(2));
+            let h = dx * cells[0] as f64 / c[0] as f64;
+            set.push(format!("part[{i}].cells=[{}, {}]", c[0], c[1]));
+            set.push(format!("part[{i}].spacing={h:e}"));
+            if let Some(dt) = dt {
+                set.push(format!("part[{i}].time_step={:e}", dt * (h / dx).powi(2)));
+            }
+            lattice_spacing.get_or_insert(h);
+        }
         set.push("output.vtk=false".into());
         // The level's size: the particle spacing, else the element size of the first shell,
         // else the largest cell of the first grid.
@@ -153,6 +176,8 @@ pub fn study(
             dx * coarsen
         } else if let Some((_, _, cells, h)) = shells.first() {
             h * cells[0] as f64 / ((cells[0] as f64 / coarsen).round().max(1.0))
+        } else if let Some(h) = lattice_spacing {
+            h
         } else {
             grids[0].2 * coarsen
         };

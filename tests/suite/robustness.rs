@@ -452,7 +452,8 @@ fn memory_estimate_matches_the_peak() {
     let mut report = Vec::new();
     for scene in &scenes {
         let name = scene.file_stem().unwrap().to_string_lossy().into_owned();
-        // The estimate models SPH, walls, shell and peri parts; other kinds are not in it yet.
+        // The estimate models SPH, walls, shell, peri, lattice and disc parts; other kinds are
+        // not in it yet.
         let table: toml::Table = toml::from_str(&std::fs::read_to_string(scene).unwrap()).unwrap();
         let kinds: Vec<String> = table
             .get("part")
@@ -465,7 +466,7 @@ fn memory_estimate_matches_the_peak() {
             .unwrap_or_default();
         if let Some(k) = kinds
             .iter()
-            .find(|k| !["sph", "walls", "shell", "peri"].contains(&k.as_str()))
+            .find(|k| !["sph", "walls", "shell", "peri", "lbm_fluid", "dem"].contains(&k.as_str()))
         {
             report.push(format!("{name}: not estimated (part kind `{k}`)"));
             continue;
