@@ -70,6 +70,13 @@ impl Axis {
     }
 }
 
+impl std::fmt::Display for Axis {
+    /// The scene's word: `x`, `y`, `z`.
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(["x", "y", "z"][self.index()])
+    }
+}
+
 /// A face of a box: `"-x"`, `"+y"`, ...
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 pub enum Face {
@@ -98,6 +105,14 @@ impl Face {
             Face::MinusZ => (2, 0),
             Face::PlusZ => (2, 1),
         }
+    }
+}
+
+impl std::fmt::Display for Face {
+    /// The scene's word: `-x`, `+y`, ...
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        let (axis, side) = self.axis_side();
+        write!(f, "{}{}", ["-", "+"][side], ["x", "y", "z"][axis])
     }
 }
 
@@ -427,6 +442,18 @@ pub enum ShellBoundary {
     Free,
 }
 
+impl std::fmt::Display for ShellBoundary {
+    /// The scene's word: `clamped`, `simply_supported`, ...
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            ShellBoundary::Clamped => "clamped",
+            ShellBoundary::SimplySupported => "simply_supported",
+            ShellBoundary::SimplySupportedHard => "simply_supported_hard",
+            ShellBoundary::Free => "free",
+        })
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum PressureHistory {
@@ -532,8 +559,8 @@ pub enum ShellElement {
     Quad4,
 }
 
-/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }`:
-/// exactly one selector.
+/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }
+/// | { group = "name" }`: exactly one selector.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeSelector {
@@ -550,6 +577,9 @@ pub struct NodeSelector {
     /// Nodes within a distance of a plane (initial positions).
     #[serde(default)]
     pub plane: Option<PlaneSpec>,
+    /// The nodes of a Gmsh physical group (points, curves or surfaces) of that name.
+    #[serde(default)]
+    pub group: Option<String>,
 }
 
 /// `plane = { point = [..], normal = [..], distance = d }`: the nodes x with

@@ -105,7 +105,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
         if a.index() >= dim {
             return Err(src.error(
                 &run.key("periodic").index(i),
-                format!("axis {a:?} does not exist in {dim}-D"),
+                format!("axis `{a}` does not exist in {dim}-D"),
                 "list only axes of the scene's dimension",
             ));
         }
@@ -116,7 +116,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 return Err(src.error(
                     &run.key("domain").key("max").index(k),
                     format!(
-                        "the period along {a:?} ({} m) is shorter than three kernel supports (3 × 2h = {:.4} m)",
+                        "the period along {a} ({} m) is shorter than three kernel supports (3 × 2h = {:.4} m)",
                         d.max[k] - d.min[k],
                         3.0 * support
                     ),
@@ -225,6 +225,8 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
     }
     if let Some(sph) = &s.sph {
         let p = root.key("sph");
+        // No length floor here: a tiny spacing is refused by the memory guard, which names
+        // the particle count it would give.
         positive(
             src,
             &p.key("spacing"),
@@ -265,6 +267,24 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 "not a finite pressure",
                 "give the pressure floor in Pa, e.g. 0.0",
             ));
+        }
+        // A floor above a block's starting pressure lifts the whole block to it: a pressure
+        // the liquid never had, whose forces on the walls can shrink the step to zero.
+        if let Some(pc) = sph.cavitation_pressure {
+            let lowest = s.parts.iter().find_map(|p| match p {
+                Part::Sph(sp) if sp.initial_pressure < pc => Some(sp),
+                _ => None,
+            });
+            if let Some(sp) = lowest {
+                return Err(src.error(
+                    &p.key("cavitation_pressure"),
+                    format!(
+                        "the floor {pc} Pa is above the starting pressure {} Pa of part `{}`",
+                        sp.initial_pressure, sp.name
+                    ),
+                    "give a floor at or below every liquid block's initial_pressure, e.g. 0.0",
+                ));
+            }
         }
     }
 
@@ -347,7 +367,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     if f.axis_side().0 >= dim {
                         return Err(src.error(
                             &p.key("open").index(k),
-                            format!("face {f:?} does not exist in {dim}-D"),
+                            format!("face `{f}` does not exist in {dim}-D"),
                             "list faces of the scene's dimension",
                         ));
                     }
@@ -498,7 +518,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 if f.axis.index() >= dim {
                     return Err(src.error(
                         &p.key("axis"),
-                        format!("axis {:?} does not exist in {dim}-D", f.axis),
+                        format!("axis `{}` does not exist in {dim}-D", f.axis),
                         "use x or y (or z in 3-D)",
                     ));
                 }
@@ -554,6 +574,9 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
         }
     }
 
+    if let Some(d) = &s.run.domain {
+        liquid_inside_domain(src, s, d)?;
+    }
     super::budget::guard(src, s)?;
     for (i, r) in s.references.iter().enumerate() {
         let p = root.key("reference").index(i);
@@ -576,9 +599,6 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
     }
     Ok(())
 }
-
-/// Largest number of Gauss points through a shell's thickness.
-pub const SHELL_LAYERS_MAX: usize = 10;
 
 fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<(), SceneError> {
     if s.run.dimension != 3 {
@@ -628,7 +648,7 @@ fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<()
         )?,
         _ => {}
     }
-    positive(
+    length(
         src,
         &p.key("thickness"),
         sh.thickness,
@@ -638,12 +658,8 @@ fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<()
     // Node sets are checked on the mesh itself: its size first.
     super::budget::guard_part(src, s, &super::budget::shell_demand(s, p, sh))?;
     shell_node_sets(src, s, p, sh)?;
-    if !(1..=SHELL_LAYERS_MAX).contains(&sh.layers) {
-        return Err(src.error(
-            &p.key("layers"),
-            format!("layers = {}", sh.layers),
-            format!("use 1 to {SHELL_LAYERS_MAX} through-thickness points (5 is usual)"),
-        ));
+    if let Err((what, fix)) = crate::shell::element::check_layers(sh.layers) {
+        return Err(src.error(&p.key("layers"), what, fix));
     }
     nonneg(
         src,
@@ -761,7 +777,7 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
         vector(src, &rp.key("origin"), &r.origin, 3)?;
         vector(src, &rp.key("size"), &r.size, 2)?;
         for k in 0..2 {
-            positive(
+            length(
                 src,
                 &rp.key("size").index(k),
                 r.size[k],
@@ -779,7 +795,7 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
     if let Some(c) = &m.circle {
         let cp = mp.key("circle");
         vector(src, &cp.key("centre"), &c.centre, 3)?;
-        positive(src, &cp.key("radius"), c.radius, "the radius in m")?;
+        length(src, &cp.key("radius"), c.radius, "the radius in m")?;
         if c.cells.len() != 2 || c.cells.contains(&0) {
             return Err(src.error(
                 &cp.key("cells"),
@@ -794,7 +810,7 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
         vector(src, &cp.key("origin"), &c.origin, 3)?;
         vector(src, &cp.key("size"), &c.size, 3)?;
         for k in 0..3 {
-            positive(
+            length(
                 src,
                 &cp.key("size").index(k),
                 c.size[k],
@@ -850,6 +866,38 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
     Ok(())
 }
 
+/// A `group` selector names a physical group of the part's Gmsh mesh.
+fn mesh_group(
+    src: &Source,
+    at: &KeyPath,
+    sh: &ShellPart,
+    mesh: &crate::shell::mesh::Mesh,
+    name: &str,
+) -> Result<(), SceneError> {
+    if sh.mesh.gmsh.is_none() {
+        return Err(src.error(
+            at,
+            "a group names a physical group of a Gmsh mesh; this part's mesh is generated",
+            "use box, edge, boundary or plane here, or read the mesh with mesh.gmsh",
+        ));
+    }
+    if crate::shell::nodeset::groups(mesh, name).next().is_none() {
+        let known: Vec<&str> = mesh.groups.iter().map(|g| g.name.as_str()).collect();
+        let fix = if known.is_empty() {
+            "the file has no physical groups: add them in Gmsh (Physical Curve, Physical \
+             Surface, ...) or use box, edge, boundary or plane"
+                .to_string()
+        } else {
+            format!(
+                "name one of the file's physical groups: {}",
+                known.join(", ")
+            )
+        };
+        return Err(src.error(at, format!("no physical group `{name}` in the mesh"), fix));
+    }
+    Ok(())
+}
+
 /// Supports and loads: one selector each, that picks at least one node of the mesh, and
 /// vectors of three finite components.
 fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<(), SceneError> {
@@ -886,7 +934,12 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 .iter()
                 .enumerate()
                 .filter_map(|(i, v)| v.nodes.as_ref().map(|n| (p.key("initial").index(i), n))),
-        );
+        )
+        .chain(sh.surface_load.iter().enumerate().filter_map(|(i, l)| {
+            l.nodes
+                .as_ref()
+                .map(|n| (p.key("surface_load").index(i), n))
+        }));
     for (at, sel) in sets {
         let np = at.key("nodes");
         let given = [
@@ -894,15 +947,20 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
             sel.edge.is_some(),
             sel.boundary.is_some(),
             sel.plane.is_some(),
+            sel.group.is_some(),
         ];
         if given.iter().filter(|&&g| g).count() != 1 {
             return Err(src.error(
                 &np,
-                "a node set needs exactly one of box, edge, boundary, plane",
+                "a node set needs exactly one of box, edge, boundary, plane, group",
                 "write nodes = { box = { min = [x, y, z], max = [x, y, z] } }, \
-                 nodes = { edge = \"-x\" }, nodes = { boundary = true } or \
-                 nodes = { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } }",
+                 nodes = { edge = \"-x\" }, nodes = { boundary = true }, \
+                 nodes = { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } } \
+                 or nodes = { group = \"<Gmsh physical group>\" }",
             ));
+        }
+        if let Some(name) = &sel.group {
+            mesh_group(src, &np.key("group"), sh, &mesh, name)?;
         }
         if let Some(pl) = &sel.plane {
             let pp = np.key("plane");
@@ -995,16 +1053,15 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 ));
             }
         }
-        if let Some(sel) = &sl.nodes {
-            let nodes = crate::shell::nodeset::select(&mesh, sel);
-            if crate::shell::nodeset::elements_within(&mesh, &nodes).is_empty() {
-                return Err(src.error(
-                    &lp.key("nodes"),
-                    "no element has all four corners in the node set",
-                    "enlarge the set to cover the loaded elements (or remove nodes to load \
+        if let Some(sel) = &sl.nodes
+            && crate::shell::nodeset::select_elements(&mesh, sel).is_empty()
+        {
+            return Err(src.error(
+                &lp.key("nodes"),
+                "no element has all four corners in the node set",
+                "enlarge the set to cover the loaded elements (or remove nodes to load \
                      every element)",
-                ));
-            }
+            ));
         }
     }
     for (i, init) in sh.initial.iter().enumerate() {
@@ -1195,11 +1252,69 @@ fn duplicate_interaction(src: &Source, s: &Scene, i: usize, p: &KeyPath) -> Resu
     Ok(())
 }
 
+/// Every liquid block starts inside `run.domain` (a particle outside it stops the run at
+/// step 0).
+fn liquid_inside_domain(src: &Source, s: &Scene, d: &BoxSpec) -> Result<(), SceneError> {
+    let dim = s.run.dimension;
+    for p in &s.parts {
+        let Part::Sph(sp) = p else { continue };
+        let b = &sp.region.box_;
+        for k in 0..dim {
+            let tol = 1e-9 * (d.max[k] - d.min[k]);
+            let (side, bad) = if b.min[k] < d.min[k] - tol {
+                ("min", true)
+            } else {
+                ("max", b.max[k] > d.max[k] + tol)
+            };
+            if bad {
+                return Err(src.error(
+                    &KeyPath::default()
+                        .key("run")
+                        .key("domain")
+                        .key(side)
+                        .index(k),
+                    format!(
+                        "the domain [{}, {}] m along {} does not hold part `{}` ([{}, {}] m)",
+                        d.min[k],
+                        d.max[k],
+                        ["x", "y", "z"][k],
+                        sp.name,
+                        b.min[k],
+                        b.max[k]
+                    ),
+                    "enlarge run.domain to hold every liquid block (or remove it: the default \
+                     domain holds every particle)",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 pub(super) fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
         Err(src.error(path, format!("{v} must be positive"), fix))
+    }
+}
+
+/// Shortest and longest length a scene may give [m]: below a nanometre no continuum model
+/// holds (and squares and cubes of lengths lose their precision long before f64 underflows),
+/// beyond 1e9 m no particle, element or cell count fits.
+pub const LENGTH_MIN: f64 = 1e-9;
+pub const LENGTH_MAX: f64 = 1e9;
+
+fn length(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
+    positive(src, path, v, fix)?;
+    if (LENGTH_MIN..=LENGTH_MAX).contains(&v) {
+        Ok(())
+    } else {
+        Err(src.error(
+            path,
+            format!("{v} m is outside [{LENGTH_MIN:e}, {LENGTH_MAX:e}] m"),
+            fix,
+        ))
     }
 }
 
@@ -1364,7 +1479,7 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
             ));
         }
     } else {
-        positive(
+        length(
             src,
             &p.key("thickness"),
             pp.thickness,
@@ -1395,14 +1510,14 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
             let rp = lp.key("rectangle");
             vector(src, &rp.key("origin"), &r.origin, 3)?;
             vector(src, &rp.key("size"), &r.size, 2)?;
-            positive(
+            length(
                 src,
                 &rp.key("spacing"),
                 r.spacing,
                 "the particle spacing in m",
             )?;
             for k in 0..2 {
-                positive(
+                length(
                     src,
                     &rp.key("size").index(k),
                     r.size[k],
@@ -1414,13 +1529,13 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
         (None, Some(d), None) => {
             let dp = lp.key("disc");
             vector(src, &dp.key("centre"), &d.centre, 3)?;
-            positive(
+            length(
                 src,
                 &dp.key("spacing"),
                 d.spacing,
                 "the particle spacing in m",
             )?;
-            positive(src, &dp.key("radius"), d.radius, "the disc radius in m")?;
+            length(src, &dp.key("radius"), d.radius, "the disc radius in m")?;
             min_cells(d.radius, d.spacing, dp.key("radius"))?;
         }
         (None, None, Some(b)) => {
@@ -1434,7 +1549,7 @@ fn peri_part(src: &Source, s: &Scene, p: &KeyPath, pp: &PeriPart) -> Result<(), 
                 },
                 3,
             )?;
-            positive(
+            length(
                 src,
                 &bp.key("spacing"),
                 b.spacing,
@@ -1591,7 +1706,7 @@ fn grid_part(src: &Source, s: &Scene, p: &KeyPath, g: &GridFluidPart) -> Result<
     }
     vector(src, &p.key("size"), &g.size, 3)?;
     for (k, &l) in g.size.iter().enumerate() {
-        positive(src, &p.key("size").index(k), l, "the domain length in m")?;
+        length(src, &p.key("size").index(k), l, "the domain length in m")?;
     }
     if !(g.stretching.is_finite() && (0.0..=5.0).contains(&g.stretching)) {
         return Err(src.error(
@@ -1621,7 +1736,16 @@ fn grid_part(src: &Source, s: &Scene, p: &KeyPath, g: &GridFluidPart) -> Result<
                 r.velocity,
                 "its velocity scale in m/s",
             )?;
-            positive(src, &rp.key("length"), r.length, "its length scale in m")?;
+            length(src, &rp.key("length"), r.length, "its length scale in m")?;
+            // Each factor in range, the quotient may still overflow (Re = 5e-324).
+            let nu = r.velocity * r.length / r.value;
+            if !(nu.is_finite() && nu > 0.0) {
+                return Err(src.error(
+                    &rp.key("value"),
+                    format!("the viscosity U L / Re = {nu:e} m²/s is not a finite positive number"),
+                    "give a Reynolds number of the flow, e.g. 5600",
+                ));
+            }
         }
         _ => {
             return Err(src.error(
