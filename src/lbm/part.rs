@@ -19,9 +19,9 @@ use crate::scene::schema::{
 use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers};
 
 /// Lattice-node updates per second for the cost estimate of `rupture check`:
-/// `rupture bench --lbm` on 2048 × 1024 nodes, 2 threads, on the project's 2-core machine
-/// shared with other jobs (see README, Performance); an idle machine is faster.
-pub const LBM_RATE: f64 = 2.0e7;
+/// `rupture bench --lbm` on 2048 × 1024 nodes, TRT, 2 threads, measured 11.4 MLUPS on the
+/// project's 2-core machine shared with other jobs (load average 9.7); an idle machine is faster.
+pub const LBM_RATE: f64 = 1.1e7;
 
 /// Fluid steps between the full scans of [`Part::check`] (non-finite values, Mach number):
 /// a scan costs about a third of a step, so checking every step would slow the run by a third.
