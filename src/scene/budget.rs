@@ -547,25 +547,18 @@ pub fn peri_demand(path: &KeyPath, pp: &PeriPart) -> Demand {
     }
 }
 
-/// Bytes per lattice node: two lattices of nine f64 (144 B) and the obstacle and row masks;
-/// with a coupled dem part also the partially saturated nodes (solid fraction, solid
-/// velocity, exchanged momentum, owner: 44 B), as `LbmPart::memory_bytes` counts them.
-pub const LBM_NODE_BYTES: f64 = 146.0;
-pub const LBM_COUPLED_NODE_BYTES: f64 = 44.0;
-
 /// A lattice frame holds about 2/3 of a liquid point's buffers per node (density, pressure,
 /// velocity and solid fraction, with the fields computed for them, and their base64 text).
 const LATTICE_FRAME_FACTOR: f64 = 0.7;
 
 pub fn lbm_demand(path: &KeyPath, f: &LbmFluidPart, coupled: bool) -> Demand {
-    let n = f.cells.iter().map(|&c| c as f64).product::<f64>();
-    let per = LBM_NODE_BYTES + if coupled { LBM_COUPLED_NODE_BYTES } else { 0.0 };
+    let (nx, ny) = (f.cells[0] as f64, f.cells[1] as f64);
     Demand {
         path: path.key("cells"),
         related: vec![],
         what: "lattice nodes".into(),
-        items: n,
-        bytes: n * per,
+        items: nx * ny,
+        bytes: crate::lbm::Lattice::state_bytes(nx, ny, coupled),
     }
 }
 

@@ -521,7 +521,8 @@ fn memory_estimate_matches_the_peak() {
     let mut report = Vec::new();
     for scene in &scenes {
         let name = scene.file_stem().unwrap().to_string_lossy().into_owned();
-        // The estimate models SPH, walls, shell, peri and grid parts; other kinds not yet.
+        // The estimate models SPH, walls, shell, peri, grid, lattice and disc parts; other
+        // kinds not yet.
         let table: toml::Table = toml::from_str(&std::fs::read_to_string(scene).unwrap()).unwrap();
         let kinds: Vec<String> = table
             .get("part")
@@ -532,10 +533,18 @@ fn memory_estimate_matches_the_peak() {
                     .collect()
             })
             .unwrap_or_default();
-        if let Some(k) = kinds
-            .iter()
-            .find(|k| !["sph", "walls", "shell", "peri", "grid_fluid"].contains(&k.as_str()))
-        {
+        if let Some(k) = kinds.iter().find(|k| {
+            ![
+                "sph",
+                "walls",
+                "shell",
+                "peri",
+                "grid_fluid",
+                "lbm_fluid",
+                "dem",
+            ]
+            .contains(&k.as_str())
+        }) {
             report.push(format!("{name}: not estimated (part kind `{k}`)"));
             continue;
         }
