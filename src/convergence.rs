@@ -18,6 +18,8 @@ pub enum Refined {
     Elements,
     /// A grid fluid's cells; the spacing is the largest cell side.
     Cells,
+    /// A lattice fluid's nodes; the spacing is the node spacing.
+    Nodes,
 }
 
 impl Refined {
@@ -27,6 +29,7 @@ impl Refined {
             Refined::Particles => "particle spacing dx [m]",
             Refined::Elements => "element size h [m]",
             Refined::Cells => "grid spacing Δ (largest cell side) [m]",
+            Refined::Nodes => "lattice spacing Δx [m]",
         }
     }
 
@@ -36,6 +39,7 @@ impl Refined {
             Refined::Particles => "dx [m]",
             Refined::Elements => "h [m]",
             Refined::Cells => "Δ [m]",
+            Refined::Nodes => "Δx [m]",
         }
     }
 
@@ -45,6 +49,7 @@ impl Refined {
             Refined::Particles => "particles",
             Refined::Elements => "elements",
             Refined::Cells => "cells",
+            Refined::Nodes => "nodes",
         }
     }
 }
@@ -152,9 +157,21 @@ pub fn study(
             _ => None,
         })
         .collect();
-    if sph_spacing.is_none() && shells.is_empty() && grids.is_empty() {
+    // A lattice fluid is refined at fixed τ (diffusive scaling, Δt ∝ Δx²) over the same box.
+    let lattices: Vec<(usize, [usize; 2], f64, Option<f64>)> = base
+        .parts
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| match p {
+            scene::schema::Part::LbmFluid(l) => {
+                Some((i, [l.cells[0], l.cells[1]], l.spacing, l.time_step))
+            }
+            _ => None,
+        })
+        .collect();
+    if sph_spacing.is_none() && shells.is_empty() && grids.is_empty() && lattices.is_empty() {
         bail!(
-            "{}: the scene has neither [sph] nor a shell mesh nor a grid fluid to refine",
+            "{}: the scene has neither [sph] nor a shell mesh nor a grid or lattice fluid to refine",
             path.display()
         );
     }
@@ -168,6 +185,8 @@ pub fn study(
         Refined::Particles
     } else if !shells.is_empty() {
         Refined::Elements
+    } else if !lattices.is_empty() {
+        Refined::Nodes
     } else {
         Refined::Cells
     };
@@ -195,6 +214,17 @@ pub fn study(
                 .collect();
             set.push(format!("part[{i}].cells=[{}, {}, {}]", c[0], c[1], c[2]));
         }
+        let mut lattice_spacing = None;
+        for (i, cells, dx, dt) in &lattices {
+            let c = cells.map(|n| ((n as f64 / coarsen).round() as usize).max(2));
+            let h = dx * cells[0] as f64 / c[0] as f64;
+            set.push(format!("part[{i}].cells=[{}, {}]", c[0], c[1]));
+            set.push(format!("part[{i}].spacing={h:e}"));
+            if let Some(dt) = dt {
+                set.push(format!("part[{i}].time_step={:e}", dt * (h / dx).powi(2)));
+            }
+            lattice_spacing.get_or_insert(h);
+        }
         set.push("output.vtk=false".into());
         // The level's size: the particle spacing, else the element size of the first shell,
         // else the largest cell of the first grid.
@@ -202,6 +232,8 @@ pub fn study(
             dx * coarsen
         } else if let Some((_, _, cells, h)) = shells.first() {
             h * cells[0] as f64 / ((cells[0] as f64 / coarsen).round().max(1.0))
+        } else if let Some(h) = lattice_spacing {
+            h
         } else {
             grids[0].2 * coarsen
         };
