@@ -16,6 +16,29 @@ pub fn fill_box<const D: usize>(min: [f64; D], max: [f64; D], dx: f64) -> Vec<[f
     points(min, dx, lo, hi, |_| true, &mut lo.clone())
 }
 
+/// Points filling the box [min, max] at spacing dx across `axis` and L/n along it, with
+/// n = ⌊L/dx⌋ layers: both faces normal to `axis` lie half a layer spacing from the outer
+/// layers whatever L is, and the layers are at most L/n − dx ≤ dx/n farther apart than dx.
+/// Returns the points and the layer spacing.
+pub fn fill_box_fitted<const D: usize>(
+    min: [f64; D],
+    max: [f64; D],
+    dx: f64,
+    axis: usize,
+) -> (Vec<[f64; D]>, f64) {
+    let len = max[axis] - min[axis];
+    // The tolerance keeps a box of exactly n spacings (up to round-off) at n layers.
+    let n = ((len / dx) * (1.0 + 1e-9)).floor().max(1.0);
+    let dz = len / n;
+    let mut top = max;
+    top[axis] = min[axis] + n * dx;
+    let mut pts = fill_box(min, top, dx);
+    for p in &mut pts {
+        p[axis] = min[axis] + (p[axis] - min[axis]) * (dz / dx);
+    }
+    (pts, dz)
+}
+
 /// Wall particles of a tank around the inner box [min, max]: `layers` rows outside every face
 /// not listed as open (`open[axis][side]`), edges and corners included.
 pub fn tank<const D: usize>(

@@ -198,6 +198,18 @@ pub fn sections() -> Vec<Section> {
         },
         Section {
             table: "probe",
+            kind: Some("node_velocity"),
+            keys: PROBE_NODE_VELOCITY,
+            fields: f::<schema::NodeDisplacementProbe>,
+        },
+        Section {
+            table: "probe",
+            kind: Some("swept_volume"),
+            keys: PROBE_SWEPT_VOLUME,
+            fields: f::<schema::ShellEnergyProbe>,
+        },
+        Section {
+            table: "probe",
             kind: Some("rupture"),
             keys: PROBE_RUPTURE,
             fields: f::<schema::RuptureProbe>,
@@ -359,6 +371,13 @@ const RUN: &[Key] = &[
         r#"–"#,
         r#"[]"#,
         r#"periodic axes, with the size of domain along the axis as period; needs domain; axes of the scene's dimension only"#,
+    ),
+    key(
+        r#"outflow"#,
+        r#"array of "-x", "+x", "-y", "+y", "-z", "+z""#,
+        r#"–"#,
+        r#"[]"#,
+        r#"faces of domain that let liquid out: a particle beyond one is removed and its mass, momentum and energy are added to the outflow_* columns of globals.csv; needs an SPH part; faces of the scene's dimension, not on a periodic axis, each once"#,
     ),
     key(
         r#"checkpoint_interval"#,
@@ -529,6 +548,13 @@ const PART_SPH: &[Key] = &[
         r#"m/s"#,
         r#"at rest"#,
         r#"initial velocity"#,
+    ),
+    key(
+        r#"touch"#,
+        r#"string"#,
+        r#"–"#,
+        r#"none"#,
+        r#"a shell part meshed by mesh.rectangle or mesh.circle (a plane z = z_m, thickness t): the block's face towards that plane is moved onto the shell's face on its side (z_m − t/2 for a block whose middle is below z_m, z_m + t/2 above), and the block is filled with ⌊H/dx⌋ layers stretched to its height H, so the liquid meets the shell at the contact distance (gap ≤ dx/(2n) for n layers) whatever t; 3-D; the block must keep at least one spacing"#,
     ),
 ];
 
@@ -1014,6 +1040,13 @@ const PROBE_POINT: &[Key] = &[
         r#"required"#,
         r#""pressure" (column name, Pa), "density" (column name, kg/m³) or "velocity" (columns name.x, name.y[, name.z], m/s)"#,
     ),
+    key(
+        r#"liquid"#,
+        r#"string"#,
+        r#"–"#,
+        r#"every liquid"#,
+        r#"an SPH part: sample only its particles and, where a surface screens pair forces (a membrane with liquid on both faces), of them only those on the side of the one nearest to position, so a probe at a membrane's face reads that face's liquid"#,
+    ),
 ];
 
 const PROBE_FRONT: &[Key] = &[
@@ -1078,6 +1111,47 @@ const PROBE_NODE_DISPLACEMENT: &[Key] = &[
         r#"m"#,
         r#"required"#,
         r#"a point: the displacement of the node (particle) nearest to it (initial configuration), columns name.x, name.y, name.z [m]"#,
+    ),
+];
+
+const PROBE_NODE_VELOCITY: &[Key] = &[
+    key(
+        r#"name"#,
+        r#"string"#,
+        r#"–"#,
+        r#"required"#,
+        r#"column name (or prefix) in probes.csv"#,
+    ),
+    key(
+        r#"part"#,
+        r#"string"#,
+        r#"–"#,
+        r#"required"#,
+        r#"a shell part"#,
+    ),
+    key(
+        r#"position"#,
+        r#"vector"#,
+        r#"m"#,
+        r#"required"#,
+        r#"a point: the velocity of the node nearest to it (initial configuration), columns name.x, name.y, name.z [m/s]"#,
+    ),
+];
+
+const PROBE_SWEPT_VOLUME: &[Key] = &[
+    key(
+        r#"name"#,
+        r#"string"#,
+        r#"–"#,
+        r#"required"#,
+        r#"column name in probes.csv"#,
+    ),
+    key(
+        r#"part"#,
+        r#"string"#,
+        r#"–"#,
+        r#"required"#,
+        r#"a shell part: column name, the signed volume between its initial and current surface [m³], positive along the quads' normals (+z for mesh.rectangle); each quad as its bilinear surface (exactly the mean of its two triangulations); independent of the reference point where the boundary does not move (a clamped membrane); eroded elements included"#,
     ),
 ];
 

@@ -31,6 +31,10 @@ pub struct Run {
     /// Periodic axes (need `domain`).
     #[serde(default)]
     pub periodic: Vec<Axis>,
+    /// Faces of the domain through which liquid leaves the run: a particle beyond one is
+    /// removed (and counted in the outflow columns of globals.csv) instead of stopping it.
+    #[serde(default)]
+    pub outflow: Vec<Face>,
     /// Interval between checkpoints [s]; none if absent (Ctrl-C still writes one).
     #[serde(default)]
     pub checkpoint_interval: Option<f64>,
@@ -86,6 +90,18 @@ pub enum Face {
 }
 
 impl Face {
+    /// The face as a scene writes it: `"-x"`, `"+y"`, ...
+    pub fn label(self) -> &'static str {
+        match self {
+            Face::MinusX => "\"-x\"",
+            Face::PlusX => "\"+x\"",
+            Face::MinusY => "\"-y\"",
+            Face::PlusY => "\"+y\"",
+            Face::MinusZ => "\"-z\"",
+            Face::PlusZ => "\"+z\"",
+        }
+    }
+
     /// (axis, side) with side 0 for the minimum face and 1 for the maximum face.
     pub fn axis_side(self) -> (usize, usize) {
         match self {
@@ -319,6 +335,10 @@ pub struct SphPart {
     /// Initial velocity [m/s].
     #[serde(default)]
     pub velocity: Option<Vec<f64>>,
+    /// A flat shell part whose face the block fills up to (its face towards the shell's
+    /// plane moved onto the shell's face, whatever the thickness).
+    #[serde(default)]
+    pub touch: Option<String>,
 }
 
 /// `[[part]]` with `kind = "walls"`: boundary particles (Adami dummy particles).
@@ -1271,6 +1291,10 @@ pub struct PointProbe {
     pub name: String,
     pub position: Vec<f64>,
     pub quantity: Quantity,
+    /// Only the particles of this SPH part (one liquid), and of them those on the same side
+    /// of a screening surface as the one nearest to the point; every liquid if absent.
+    #[serde(default)]
+    pub liquid: Option<String>,
 }
 
 /// `[[probe]]` with `kind = "front"`: the largest coordinate of the liquid along an axis.
@@ -1344,7 +1368,11 @@ pub enum Probe {
     Front(FrontProbe),
     WallForce(WallForceProbe),
     NodeDisplacement(NodeDisplacementProbe),
+    /// `kind = "node_velocity"`: the velocity of the node nearest to `position`.
+    NodeVelocity(NodeDisplacementProbe),
     ShellEnergy(ShellEnergyProbe),
+    /// `kind = "swept_volume"`: the volume a shell part has swept from its initial surface.
+    SweptVolume(ShellEnergyProbe),
     Rupture(RuptureProbe),
 }
 
@@ -1354,8 +1382,8 @@ impl Probe {
             Probe::Point(p) => &p.name,
             Probe::Front(p) => &p.name,
             Probe::WallForce(p) => &p.name,
-            Probe::NodeDisplacement(p) => &p.name,
-            Probe::ShellEnergy(p) => &p.name,
+            Probe::NodeDisplacement(p) | Probe::NodeVelocity(p) => &p.name,
+            Probe::ShellEnergy(p) | Probe::SweptVolume(p) => &p.name,
             Probe::Rupture(p) => &p.name,
             Probe::Channel(p) => &p.name,
         }

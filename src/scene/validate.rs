@@ -58,6 +58,39 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
         )?;
         interval(src, &run.key("checkpoint_interval"), c, s)?;
     }
+    for (i, f) in s.run.outflow.iter().enumerate() {
+        let here = run.key("outflow").index(i);
+        let (axis, _) = f.axis_side();
+        let name = f.label();
+        if axis >= dim {
+            return Err(src.error(
+                &here,
+                format!("face {name} does not exist in {dim}-D"),
+                "list faces of the scene's dimension",
+            ));
+        }
+        if s.run.periodic.iter().any(|a| a.index() == axis) {
+            return Err(src.error(
+                &here,
+                format!("face {name} is on a periodic axis: nothing leaves through it"),
+                "remove the face from outflow, or the axis from periodic",
+            ));
+        }
+        if s.run.outflow[..i].contains(f) {
+            return Err(src.error(
+                &here,
+                format!("face {name} is listed twice"),
+                "list each outflow face once",
+            ));
+        }
+        if s.sph.is_none() {
+            return Err(src.error(
+                &here,
+                "outflow removes liquid particles, and the scene has no SPH part",
+                "remove run.outflow, or add an [[part]] kind = \"sph\"",
+            ));
+        }
+    }
     if s.run.threads > THREADS_MAX {
         return Err(src.error(
             &run.key("threads"),
@@ -319,6 +352,36 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 if let Some(v) = &sp.velocity {
                     vector(src, &p.key("velocity"), v, dim)?;
                 }
+                if let Some(name) = &sp.touch {
+                    let tp = p.key("touch");
+                    let Some((z, half)) = crate::sph::touch::shell_faces(s, name) else {
+                        return Err(src.error(
+                            &tp,
+                            format!("`{name}` is not a shell part with a flat mesh (mesh.rectangle or mesh.circle)"),
+                            "name a shell part meshed by mesh.rectangle or mesh.circle, or remove touch",
+                        ));
+                    };
+                    if dim != 3 {
+                        return Err(src.error(
+                            &tp,
+                            "touch fills a block up to a shell's face: shells are 3-D",
+                            "remove touch, or write run.dimension = 3",
+                        ));
+                    }
+                    let b = crate::sph::touch::block_box(s, sp);
+                    if b.max[2] - b.min[2] < dx * 0.999 {
+                        return Err(src.error(
+                            &tp,
+                            format!(
+                                "filled up to the face of `{name}` (z = {} m) the block spans z = {} to {} m: less than one particle spacing",
+                                if b.max[2] <= z { z - half } else { z + half },
+                                b.min[2],
+                                b.max[2]
+                            ),
+                            "put the block's far face at least one spacing from the shell, on its side",
+                        ));
+                    }
+                }
                 if sp.hydrostatic && !gravity_acts_on(s, &sp.name) {
                     return Err(src.error_related(
                         &p.key("hydrostatic"),
@@ -490,7 +553,18 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
             ));
         }
         match pr {
-            Probe::Point(pp) => vector(src, &p.key("position"), &pp.position, dim)?,
+            Probe::Point(pp) => {
+                vector(src, &p.key("position"), &pp.position, dim)?;
+                if let Some(n) = &pp.liquid
+                    && !matches!(s.part(n), Some(Part::Sph(_)))
+                {
+                    return Err(src.error(
+                        &p.key("liquid"),
+                        format!("no SPH part named `{n}`"),
+                        "name an SPH part of this scene, or remove liquid",
+                    ));
+                }
+            }
             Probe::Front(f) => {
                 if f.axis.index() >= dim {
                     return Err(src.error(
@@ -526,7 +600,13 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                 }
                 vector(src, &p.key("position"), &nd.position, 3)?;
             }
-            Probe::ShellEnergy(se) => shell_named(src, s, &p.key("part"), &se.part)?,
+            Probe::NodeVelocity(nv) => {
+                shell_named(src, s, &p.key("part"), &nv.part)?;
+                vector(src, &p.key("position"), &nv.position, 3)?;
+            }
+            Probe::ShellEnergy(se) | Probe::SweptVolume(se) => {
+                shell_named(src, s, &p.key("part"), &se.part)?
+            }
             Probe::Channel(c) => {
                 if !matches!(s.part(&c.part), Some(Part::GridFluid(_))) {
                     return Err(src.error(

@@ -15,6 +15,7 @@ pub mod nodeset;
 pub mod part;
 pub mod point;
 pub mod quad4;
+pub mod swept;
 
 pub use part::{Drive, Erosion, ShellModel, ShellPart, ShellSpec};
 

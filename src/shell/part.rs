@@ -1395,6 +1395,19 @@ impl Part for ShellPart {
                         .collect(),
                 )
             }
+            Probe::NodeVelocity(p) if p.part == self.name => {
+                let pos = [p.position[0], p.position[1], p.position[2]];
+                let v = self.v[self.nearest_node(pos)];
+                Some(
+                    (0..3)
+                        .map(|k| (format!("{}.{}", p.name, ["x", "y", "z"][k]), v[k]))
+                        .collect(),
+                )
+            }
+            Probe::SweptVolume(p) if p.part == self.name => Some(vec![(
+                p.name.clone(),
+                super::swept::swept_volume(&self.quads, &self.x0, &self.x),
+            )]),
             Probe::ShellEnergy(p) if p.part == self.name => {
                 let e = self.energies();
                 Some(

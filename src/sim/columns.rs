@@ -21,6 +21,25 @@ pub fn globals(dimension: usize) -> [(&'static str, &'static str, bool); 8] {
     ]
 }
 
+/// The columns `globals.csv` adds after [`globals`] in a scene with `run.outflow`: what has
+/// left through the outflow faces since the start.
+pub fn outflow(dimension: usize) -> Vec<(&'static str, &'static str, bool)> {
+    let (energy, mass, momentum) = if dimension == 2 {
+        ("J/m", "kg/m", "N·s/m")
+    } else {
+        ("J", "kg", "N·s")
+    };
+    let mut cols = vec![("outflow_count", "", true), ("outflow_mass", mass, false)];
+    let axes = [
+        "outflow_momentum.x",
+        "outflow_momentum.y",
+        "outflow_momentum.z",
+    ];
+    cols.extend(axes[..dimension].iter().map(|&a| (a, momentum, false)));
+    cols.push(("outflow_energy", energy, false));
+    cols
+}
+
 /// Unit and integer flag of the probe column `column` that `probe` writes ("" where the
 /// column is not one this table knows: it is then written without a bracket).
 pub fn probe(probe: &Probe, column: &str, dimension: usize) -> (&'static str, bool) {
@@ -42,6 +61,8 @@ pub fn probe(probe: &Probe, column: &str, dimension: usize) -> (&'static str, bo
             _ => ("", false),
         },
         Probe::Front(_) | Probe::NodeDisplacement(_) => ("m", false),
+        Probe::NodeVelocity(_) => ("m/s", false),
+        Probe::SweptVolume(_) => ("m³", false),
         Probe::WallForce(_) => (if dimension == 2 { "N/m" } else { "N" }, false),
         Probe::ShellEnergy(_) | Probe::Rupture(_) => match suffix {
             "kinetic" | "internal" | "hourglass" | "external_work" | "damping" | "plastic" => {

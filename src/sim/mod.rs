@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::output::{CsvSeries, PvdCollection};
 use crate::scene::schema::{Probe, Scene};
-use part::{Failure, FailureKind, Globals, Interaction, Part, Timers};
+use part::{Failure, FailureKind, Globals, Interaction, Outflow, Part, Timers};
 
 /// Why a run ended early.
 #[derive(Debug, thiserror::Error)]
@@ -117,7 +117,7 @@ struct Checkpoint {
     parts: Vec<(String, Vec<u8>)>,
 }
 
-const CHECKPOINT_FORMAT: u32 = 2;
+const CHECKPOINT_FORMAT: u32 = 3;
 
 /// A checkpoint file: this tag, the postcard encoding of [`Checkpoint`], then the FNV-1a
 /// 64-bit hash of the encoding (little-endian). FNV-1a maps every one-byte change to another
@@ -185,6 +185,8 @@ pub struct Simulation {
     stages: usize,
     /// The scene's dimension, for the units of per-depth sums and 2-D forces.
     dimension: usize,
+    /// The scene has outflow faces: `globals.csv` carries the outflow columns.
+    outflow: bool,
 }
 
 impl Simulation {
@@ -220,7 +222,16 @@ impl Simulation {
             },
             initialised: false,
             probe_series: None,
-            globals_series: CsvSeries::with_units(columns::globals(run.dimension)),
+            globals_series: CsvSeries::with_units(
+                columns::globals(run.dimension)
+                    .into_iter()
+                    .chain(if run.outflow.is_empty() {
+                        Vec::new()
+                    } else {
+                        columns::outflow(run.dimension)
+                    }),
+            ),
+            outflow: !run.outflow.is_empty(),
             dimension: run.dimension,
             pvd,
             timers: Timers::default(),
@@ -402,7 +413,6 @@ impl Simulation {
         self.record()?;
         let mut bar = progress::Progress::new(self.progress, self.clock.time, self.end_time);
         let mut item_steps = 0u64;
-        let n_items = self.item_count() as u64;
         while self.clock.time < self.end_time * (1.0 - 1e-12) {
             if self.interrupt.load(Ordering::Relaxed) {
                 let checkpoint = self.out_dir.join("checkpoint.bin");
@@ -423,7 +433,8 @@ impl Simulation {
             }
             let dt = self.clock.dt.min(self.end_time - self.clock.time);
             self.step_once(dt)?;
-            item_steps += n_items;
+            // Counted after the step: outflow faces remove particles as the run goes.
+            item_steps += self.item_count() as u64;
             self.record()?;
             bar.update(self.clock.time, self.clock.step, self.clock.dt);
         }
@@ -501,7 +512,7 @@ impl Simulation {
             .iter()
             .map(|p| p.globals())
             .fold(Globals::EMPTY, Globals::combine);
-        let _ = self.globals_series.push(vec![
+        let mut row = vec![
             self.clock.time,
             self.clock.step as f64,
             self.clock.dt,
@@ -515,7 +526,23 @@ impl Simulation {
                 0.0
             },
             g.max_speed,
-        ]);
+        ];
+        if self.outflow {
+            let o =
+                self.parts
+                    .iter()
+                    .filter_map(|p| p.outflow())
+                    .fold(Outflow::default(), |a, b| Outflow {
+                        count: a.count + b.count,
+                        mass: a.mass + b.mass,
+                        momentum: std::array::from_fn(|k| a.momentum[k] + b.momentum[k]),
+                        energy: a.energy + b.energy,
+                    });
+            row.extend([o.count as f64, o.mass]);
+            row.extend(&o.momentum[..self.dimension]);
+            row.push(o.energy);
+        }
+        let _ = self.globals_series.push(row);
     }
 
     fn flush_series(&self) -> std::io::Result<()> {

@@ -54,6 +54,17 @@ impl Globals {
     }
 }
 
+/// What has left the run through outflow faces since its start (the `outflow_*` columns of
+/// `globals.csv`); momentum has three components, z is 0 in 2-D.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Outflow {
+    pub count: u64,
+    pub mass: f64,
+    pub momentum: [f64; 3],
+    /// Kinetic and stored energy (as `globals.csv` counts them) carried out.
+    pub energy: f64,
+}
+
 /// Wall time spent per phase of the step.
 #[derive(Debug, Clone, Default)]
 pub struct Timers {
@@ -160,6 +171,10 @@ pub trait Part: Send {
     /// The columns this part gives for a probe, or None if the probe is not about it.
     fn probe(&self, probe: &Probe) -> Option<Vec<(String, f64)>>;
     fn globals(&self) -> Globals;
+    /// What left through outflow faces, for a part that has them.
+    fn outflow(&self) -> Option<Outflow> {
+        None
+    }
     /// Writes one frame; returns the file names (relative to `dir`) for the .pvd collection.
     fn write_frame(&self, dir: &Path, frame: usize) -> std::io::Result<Vec<String>>;
     /// Writes the offending items and the whole state; returns the files written.

@@ -2,8 +2,10 @@
 
 use super::eos::Eos;
 use super::kernel::{CubicSpline, Kernel, WendlandC2};
+use super::outflow::OpenFaces;
 use super::particles::{Liquid as LiquidParticles, Wall};
 use super::system::{LiquidProps, Params, System, Tank};
+use super::touch;
 use crate::geom::lattice;
 use crate::scene::schema::Part as ScenePart;
 use crate::scene::schema::*;
@@ -106,14 +108,21 @@ fn liquid_of<'a>(scene: &'a Scene, p: &SphPart) -> &'a Liquid {
 fn build_dim<const D: usize, K: Kernel + 'static>(scene: &Scene, sph: &Sph) -> System<D, K> {
     let dx = sph.spacing;
     let h = sph.smoothing_ratio * dx;
-    let blocks: Vec<&SphPart> = scene
+    // Blocks with `touch` resolved to the box they fill.
+    let resolved: Vec<SphPart> = scene
         .parts
         .iter()
         .filter_map(|p| match p {
-            ScenePart::Sph(s) => Some(s),
+            ScenePart::Sph(s) => Some(SphPart {
+                region: Region {
+                    box_: touch::block_box(scene, s),
+                },
+                ..s.clone()
+            }),
             _ => None,
         })
         .collect();
+    let blocks: Vec<&SphPart> = resolved.iter().collect();
     let mut props = Vec::new();
     let mut liquid = LiquidParticles::<D>::default();
     let vol = dx.powi(D as i32);
@@ -131,11 +140,17 @@ fn build_dim<const D: usize, K: Kernel + 'static>(scene: &Scene, sph: &Sph) -> S
             g,
             hydro: std::array::from_fn(|k| mat.density * g[k] / (c0 * c0)),
         });
-        let pts = lattice::fill_box(
+        let (lo, hi) = (
             arr::<D>(&blk.region.box_.min),
             arr::<D>(&blk.region.box_.max),
-            dx,
         );
+        let (pts, vol) = if blk.touch.is_some() {
+            // Layers fitted to the height between the tank's floor and the shell's face.
+            let (pts, dz) = lattice::fill_box_fitted(lo, hi, dx, D - 1);
+            (pts, vol / dx * dz)
+        } else {
+            (lattice::fill_box(lo, hi, dx), vol)
+        };
         let gn = g.iter().map(|x| x * x).sum::<f64>().sqrt();
         let p_surf = if blk.hydrostatic {
             surface_pressure::<D>(scene, &blocks, b, 0)
@@ -242,6 +257,19 @@ fn build_dim<const D: usize, K: Kernel + 'static>(scene: &Scene, sph: &Sph) -> S
         params, dmin, dmax, periodic, liquid, wall, props, wall_names, walls_move,
     );
     system.tanks = tanks;
+    if !scene.run.outflow.is_empty() {
+        let mut open = [[false; 2]; D];
+        for f in &scene.run.outflow {
+            let (a, s) = f.axis_side();
+            open[a][s] = true;
+        }
+        system.outflow = Some(OpenFaces {
+            min: dmin,
+            max: dmax,
+            open,
+            total: Default::default(),
+        });
+    }
     system
 }
 

@@ -3,6 +3,8 @@
 pub mod build;
 pub mod eos;
 pub mod kernel;
+pub mod outflow;
 pub mod part;
 pub mod particles;
 pub mod system;
+pub mod touch;

@@ -171,6 +171,8 @@ struct State {
     wall_v: Vec<f64>,
     wall_part: Vec<u16>,
     wall_id: Vec<u32>,
+    /// Totals of the outflow faces (none without them).
+    outflow: Option<crate::sim::part::Outflow>,
 }
 
 fn flat<const D: usize>(v: &[[f64; D]]) -> Vec<f64> {
@@ -282,6 +284,9 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             .into_par_iter()
             .with_min_len(CHUNK)
             .for_each(|(rhop, rho, d)| *rhop = *rho + half * d);
+        if let Some(o) = &mut self.outflow {
+            o.remove(&mut self.liquid, &self.props);
+        }
         // Sides are found again from the new positions before the forces.
         self.liquid.side.fill(0);
         self.wall.side.fill(0);
@@ -427,16 +432,23 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             Probe::Point(p) => {
                 let mut x = [0.0; D];
                 x.copy_from_slice(&p.position[..D]);
+                let fluid = match &p.liquid {
+                    Some(n) => Some(self.props.iter().position(|pr| pr.part == *n)? as u16),
+                    None => None,
+                };
+                let take = self.probe_filter(&x, fluid);
                 Some(match p.quantity {
-                    Quantity::Pressure => vec![(p.name.clone(), self.interpolate(&x, |j| l.p[j]))],
+                    Quantity::Pressure => {
+                        vec![(p.name.clone(), self.interpolate(&x, &take, |j| l.p[j]))]
+                    }
                     Quantity::Density => {
-                        vec![(p.name.clone(), self.interpolate(&x, |j| l.rhop[j]))]
+                        vec![(p.name.clone(), self.interpolate(&x, &take, |j| l.rhop[j]))]
                     }
                     Quantity::Velocity => (0..D)
                         .map(|k| {
                             (
                                 format!("{}.{}", p.name, ["x", "y", "z"][k]),
-                                self.interpolate(&x, |j| l.vp[j][k]),
+                                self.interpolate(&x, &take, |j| l.vp[j][k]),
                             )
                         })
                         .collect(),
@@ -467,6 +479,8 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             }
             // Solid-part probes are answered by their part.
             Probe::NodeDisplacement(_)
+            | Probe::NodeVelocity(_)
+            | Probe::SweptVolume(_)
             | Probe::ShellEnergy(_)
             | Probe::Rupture(_)
             | Probe::Channel(_) => None,
@@ -498,6 +512,10 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             )
             .collect();
         chunks.into_iter().fold(Globals::EMPTY, Globals::combine)
+    }
+
+    fn outflow(&self) -> Option<crate::sim::part::Outflow> {
+        self.outflow.as_ref().map(|o| o.total)
     }
 
     fn write_frame(&self, dir: &Path, frame: usize) -> std::io::Result<Vec<String>> {
@@ -547,6 +565,7 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             wall_v: flat(&w.v),
             wall_part: w.part.clone(),
             wall_id: w.id.clone(),
+            outflow: self.outflow.as_ref().map(|o| o.total),
         };
         postcard::to_stdvec(&s).expect("serializing plain vectors cannot fail")
     }
@@ -555,7 +574,13 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
         let s: State =
             postcard::from_bytes(bytes).map_err(|e| format!("unreadable SPH state: {e}"))?;
         let n = s.rho.len();
-        if s.dim != D || n != self.liquid.len() || s.wall_id.len() != self.wall.len() {
+        // With outflow faces the checkpoint may hold fewer liquid particles than the scene
+        // builds (those that left), never more.
+        let fits = match &self.outflow {
+            Some(_) => n <= self.liquid.len(),
+            None => n == self.liquid.len(),
+        };
+        if s.dim != D || !fits || s.wall_id.len() != self.wall.len() {
             return Err(format!(
                 "the checkpoint holds {} liquid and {} wall particles in {}-D, the scene builds {} and {} in {}-D",
                 n,
@@ -577,6 +602,21 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
         l.id = s.id;
         l.vp.clone_from(&l.v);
         l.rhop.clone_from(&l.rho);
+        l.p = vec![0.0; n];
+        l.c = vec![0.0; n];
+        if !l.side.is_empty() {
+            l.side = vec![0; n];
+        }
+        match (&mut self.outflow, s.outflow) {
+            (Some(o), Some(total)) => o.total = total,
+            (None, None) => {}
+            _ => {
+                return Err(
+                    "the checkpoint and the scene differ in run.outflow (one has outflow faces, the other not)"
+                        .into(),
+                );
+            }
+        }
         let w = &mut self.wall;
         w.x = unflat(&s.wall_x);
         w.v = unflat(&s.wall_v);

@@ -123,6 +123,8 @@ pub struct System<const D: usize, K: Kernel> {
     pub walls_move: bool,
     /// Fixed tanks, whose closed faces liquid particles cannot pass.
     pub tanks: Vec<Tank<D>>,
+    /// Faces of the domain that let liquid out (none: a particle leaving stops the run).
+    pub outflow: Option<super::outflow::OpenFaces<D>>,
     pub(crate) cells_l: CellList,
     pub(crate) cells_w: CellList,
     scratch_v: Vec<[f64; D]>,
@@ -160,6 +162,7 @@ impl<const D: usize, K: Kernel> System<D, K> {
             wall_names,
             walls_move,
             tanks: Vec::new(),
+            outflow: None,
             cells_l: CellList::default(),
             cells_w: CellList::default(),
             scratch_v: Vec::new(),
@@ -543,8 +546,14 @@ impl<const D: usize, K: Kernel> System<D, K> {
         f
     }
 
-    /// Shepard-interpolated liquid quantity at a point: Σ q_j W V_j / Σ W V_j.
-    pub fn interpolate(&self, x: &[f64; D], q: impl Fn(usize) -> f64) -> f64 {
+    /// Shepard-interpolated liquid quantity at a point: Σ q_j W V_j / Σ W V_j, over the
+    /// particles `take` accepts.
+    pub fn interpolate(
+        &self,
+        x: &[f64; D],
+        take: impl Fn(usize) -> bool,
+        q: impl Fn(usize) -> f64,
+    ) -> f64 {
         let k = self.kernel;
         let r2max = k.radius() * k.radius();
         let l = &self.liquid;
@@ -557,7 +566,7 @@ impl<const D: usize, K: Kernel> System<D, K> {
                         let d = x[a] - l.x[j][a] - shift[a];
                         r2 += d * d;
                     }
-                    if r2 < r2max {
+                    if r2 < r2max && take(j) {
                         let wv = k.w(r2.sqrt()) * l.mass[j] / l.rhop[j];
                         num += q(j) * wv;
                         den += wv;
@@ -565,6 +574,32 @@ impl<const D: usize, K: Kernel> System<D, K> {
                 }
             });
         if den > 0.0 { num / den } else { f64::NAN }
+    }
+
+    /// The particles a point probe of liquid `fluid` samples at `x` (every particle if None):
+    /// those of that liquid, and where a surface screens pairs, of them those on the side of
+    /// the one nearest to `x` (a probe at a membrane's face reads its own side only).
+    pub fn probe_filter(&self, x: &[f64; D], fluid: Option<u16>) -> impl Fn(usize) -> bool {
+        let l = &self.liquid;
+        let mine = move |j: usize| fluid.is_none_or(|f| l.fluid[j] == f);
+        let screened = fluid.is_some() && !l.side.is_empty();
+        let mut side = 0;
+        if screened {
+            let k = self.kernel;
+            let r2max = k.radius() * k.radius();
+            let mut best = r2max;
+            self.grid
+                .for_each_neighbour_run(&self.cells_l, &self.grid.coords(x), |run, shift| {
+                    for j in run {
+                        let r2: f64 = (0..D).map(|a| (x[a] - l.x[j][a] - shift[a]).powi(2)).sum();
+                        if r2 < best && mine(j) {
+                            best = r2;
+                            side = l.side[j];
+                        }
+                    }
+                });
+        }
+        move |j| mine(j) && (side == 0 || l.side[j] * side >= 0)
     }
 
     /// Mean number of liquid and wall neighbours of a liquid particle (benchmarks).

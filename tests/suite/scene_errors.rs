@@ -742,3 +742,27 @@ fn peri_box_bad_keys() {
     let e = parse_err(&text, &[]);
     check(&e, pos(&text, "[[part]]"), "part[0]", &["boundary"]);
 }
+
+#[test]
+fn outflow_faces_are_checked() {
+    let text = edit("cfl = 0.25\n", "cfl = 0.25\noutflow = [\"+y\", \"+z\"]\n");
+    let e = parse_err(&text, &[]);
+    check(
+        &e,
+        pos(&text, "\"+z\""),
+        "run.outflow[1]",
+        &["\"+z\"", "2-D"],
+    );
+
+    let text = edit("cfl = 0.25\n", "cfl = 0.25\noutflow = [\"+y\", \"+y\"]\n");
+    let e = parse_err(&text, &[]);
+    let (line, col) = pos(&text, "\"+y\", \"+y\"");
+    check(&e, (line, col + 6), "run.outflow[1]", &["twice"]);
+
+    let text = edit(
+        "cfl = 0.25\n",
+        "cfl = 0.25\ndomain = { min = [-0.1, -0.1], max = [0.5, 0.5] }\nperiodic = [\"x\"]\noutflow = [\"-x\"]\n",
+    );
+    let e = parse_err(&text, &[]);
+    check(&e, pos(&text, "\"-x\""), "run.outflow[0]", &["periodic"]);
+}
