@@ -33,11 +33,17 @@ pub fn lattice_notes(scene: &Scene) -> Vec<String> {
     let d = scene.run.dimension.clamp(2, 3);
     let mut out = Vec::new();
     for p in &scene.parts {
-        let (name, what, b) = match p {
-            ScenePart::Sph(sp) => (&sp.name, "the region box", &sp.region.box_),
+        // A block with `touch` fills its height exactly (stretched layers).
+        let (name, what, b, fitted) = match p {
+            ScenePart::Sph(sp) => (
+                &sp.name,
+                "the region box",
+                touch::block_box(scene, sp),
+                sp.touch.is_some(),
+            ),
             ScenePart::Walls(w) => match (&w.tank, &w.block) {
-                (Some(t), _) => (&w.name, "the tank's inner box", t),
-                (None, Some(b)) => (&w.name, "the block", b),
+                (Some(t), _) => (&w.name, "the tank's inner box", t.clone(), false),
+                (None, Some(b)) => (&w.name, "the block", b.clone(), false),
                 (None, None) => continue,
             },
             _ => continue,
@@ -45,7 +51,14 @@ pub fn lattice_notes(scene: &Scene) -> Vec<String> {
         let len: Vec<f64> = (0..d).map(|k| b.max[k] - b.min[k]).collect();
         let filled: Vec<f64> = len
             .iter()
-            .map(|&l| lattice::count(l, dx) as f64 * dx)
+            .enumerate()
+            .map(|(k, &l)| {
+                if fitted && k == d - 1 {
+                    l
+                } else {
+                    lattice::count(l, dx) as f64 * dx
+                }
+            })
             .collect();
         let off = len
             .iter()
