@@ -5,6 +5,8 @@
 
 use serde::Deserialize;
 
+pub use super::lbm_schema::*;
+
 /// `[run]`: clock, output schedule and domain.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -577,8 +579,8 @@ pub enum ShellElement {
     Quad4,
 }
 
-/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }`:
-/// exactly one selector.
+/// `nodes = { box = {...} } | { edge = "-x" } | { boundary = true } | { plane = {...} }
+/// | { group = "name" }`: exactly one selector.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeSelector {
@@ -595,6 +597,9 @@ pub struct NodeSelector {
     /// Nodes within a distance of a plane (initial positions).
     #[serde(default)]
     pub plane: Option<PlaneSpec>,
+    /// The nodes of a Gmsh physical group (points, curves or surfaces) of that name.
+    #[serde(default)]
+    pub group: Option<String>,
 }
 
 /// `plane = { point = [..], normal = [..], distance = d }`: the nodes x with
@@ -1239,6 +1244,8 @@ pub enum Part {
     Shell(ShellPart),
     Peri(PeriPart),
     GridFluid(GridFluidPart),
+    LbmFluid(LbmFluidPart),
+    Dem(DemPart),
 }
 
 impl Part {
@@ -1249,6 +1256,8 @@ impl Part {
             Part::Shell(p) => &p.name,
             Part::Peri(p) => &p.name,
             Part::GridFluid(p) => &p.name,
+            Part::LbmFluid(p) => &p.name,
+            Part::Dem(p) => &p.name,
         }
     }
 }
@@ -1268,6 +1277,7 @@ pub struct Gravity {
 pub enum Interaction {
     Gravity(Gravity),
     Contact(ContactSpec),
+    LbmDem(LbmDemSpec),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -1401,6 +1411,9 @@ pub enum Probe {
     /// `kind = "swept_volume"`: the volume a shell part has swept from its initial surface.
     SweptVolume(ShellEnergyProbe),
     Rupture(RuptureProbe),
+    Lattice(LatticeProbe),
+    LatticeLine(LatticeLineProbe),
+    Dem(DemProbe),
 }
 
 impl Probe {
@@ -1413,6 +1426,9 @@ impl Probe {
             Probe::ShellEnergy(p) | Probe::SweptVolume(p) => &p.name,
             Probe::Rupture(p) => &p.name,
             Probe::Channel(p) => &p.name,
+            Probe::Lattice(p) => &p.name,
+            Probe::LatticeLine(p) => &p.name,
+            Probe::Dem(p) => &p.name,
         }
     }
 

@@ -469,6 +469,8 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
             Part::Shell(sh) => shell_part(src, s, &p, sh)?,
             Part::Peri(pp) => peri_part(src, s, &p, pp)?,
             Part::GridFluid(g) => grid_part(src, s, &p, g)?,
+            Part::LbmFluid(f) => super::lbm_validate::fluid_part(src, s, &p, f)?,
+            Part::Dem(d) => super::lbm_validate::dem_part(src, s, &p, d)?,
         }
     }
 
@@ -490,6 +492,7 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     }
                 }
             }
+            Interaction::LbmDem(c) => super::lbm_validate::coupling(src, s, &p, c)?,
             Interaction::Contact(c) => {
                 if c.between.len() != 2 {
                     return Err(src.error(
@@ -636,6 +639,9 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
                     ));
                 }
             }
+            Probe::Lattice(_) | Probe::LatticeLine(_) | Probe::Dem(_) => {
+                super::lbm_validate::probe(src, s, &p, pr)?
+            }
             Probe::Rupture(r) => {
                 if !matches!(s.part(&r.part), Some(Part::Shell(_) | Part::Peri(_))) {
                     return Err(src.error(
@@ -673,9 +679,6 @@ pub fn validate(src: &Source, s: &Scene) -> Result<(), SceneError> {
     }
     Ok(())
 }
-
-/// Largest number of Gauss points through a shell's thickness.
-pub const SHELL_LAYERS_MAX: usize = 10;
 
 fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<(), SceneError> {
     if s.run.dimension != 3 {
@@ -735,12 +738,8 @@ fn shell_part(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<()
     // Node sets are checked on the mesh itself: its size first.
     super::budget::guard_part(src, s, &super::budget::shell_demand(s, p, sh))?;
     shell_node_sets(src, s, p, sh)?;
-    if !(1..=SHELL_LAYERS_MAX).contains(&sh.layers) {
-        return Err(src.error(
-            &p.key("layers"),
-            format!("layers = {}", sh.layers),
-            format!("use 1 to {SHELL_LAYERS_MAX} through-thickness points (5 is usual)"),
-        ));
+    if let Err((what, fix)) = crate::shell::element::check_layers(sh.layers) {
+        return Err(src.error(&p.key("layers"), what, fix));
     }
     nonneg(
         src,
@@ -947,6 +946,38 @@ fn shell_mesh(src: &Source, s: &Scene, mp: &KeyPath, sh: &ShellPart) -> Result<(
     Ok(())
 }
 
+/// A `group` selector names a physical group of the part's Gmsh mesh.
+fn mesh_group(
+    src: &Source,
+    at: &KeyPath,
+    sh: &ShellPart,
+    mesh: &crate::shell::mesh::Mesh,
+    name: &str,
+) -> Result<(), SceneError> {
+    if sh.mesh.gmsh.is_none() {
+        return Err(src.error(
+            at,
+            "a group names a physical group of a Gmsh mesh; this part's mesh is generated",
+            "use box, edge, boundary or plane here, or read the mesh with mesh.gmsh",
+        ));
+    }
+    if crate::shell::nodeset::groups(mesh, name).next().is_none() {
+        let known: Vec<&str> = mesh.groups.iter().map(|g| g.name.as_str()).collect();
+        let fix = if known.is_empty() {
+            "the file has no physical groups: add them in Gmsh (Physical Curve, Physical \
+             Surface, ...) or use box, edge, boundary or plane"
+                .to_string()
+        } else {
+            format!(
+                "name one of the file's physical groups: {}",
+                known.join(", ")
+            )
+        };
+        return Err(src.error(at, format!("no physical group `{name}` in the mesh"), fix));
+    }
+    Ok(())
+}
+
 /// Supports and loads: one selector each, that picks at least one node of the mesh, and
 /// vectors of three finite components.
 fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Result<(), SceneError> {
@@ -983,7 +1014,12 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 .iter()
                 .enumerate()
                 .filter_map(|(i, v)| v.nodes.as_ref().map(|n| (p.key("initial").index(i), n))),
-        );
+        )
+        .chain(sh.surface_load.iter().enumerate().filter_map(|(i, l)| {
+            l.nodes
+                .as_ref()
+                .map(|n| (p.key("surface_load").index(i), n))
+        }));
     for (at, sel) in sets {
         let np = at.key("nodes");
         let given = [
@@ -991,15 +1027,20 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
             sel.edge.is_some(),
             sel.boundary.is_some(),
             sel.plane.is_some(),
+            sel.group.is_some(),
         ];
         if given.iter().filter(|&&g| g).count() != 1 {
             return Err(src.error(
                 &np,
-                "a node set needs exactly one of box, edge, boundary, plane",
+                "a node set needs exactly one of box, edge, boundary, plane, group",
                 "write nodes = { box = { min = [x, y, z], max = [x, y, z] } }, \
-                 nodes = { edge = \"-x\" }, nodes = { boundary = true } or \
-                 nodes = { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } }",
+                 nodes = { edge = \"-x\" }, nodes = { boundary = true }, \
+                 nodes = { plane = { point = [x, y, z], normal = [nx, ny, nz], distance = d } } \
+                 or nodes = { group = \"<Gmsh physical group>\" }",
             ));
+        }
+        if let Some(name) = &sel.group {
+            mesh_group(src, &np.key("group"), sh, &mesh, name)?;
         }
         if let Some(pl) = &sel.plane {
             let pp = np.key("plane");
@@ -1092,16 +1133,15 @@ fn shell_node_sets(src: &Source, s: &Scene, p: &KeyPath, sh: &ShellPart) -> Resu
                 ));
             }
         }
-        if let Some(sel) = &sl.nodes {
-            let nodes = crate::shell::nodeset::select(&mesh, sel);
-            if crate::shell::nodeset::elements_within(&mesh, &nodes).is_empty() {
-                return Err(src.error(
-                    &lp.key("nodes"),
-                    "no element has all four corners in the node set",
-                    "enlarge the set to cover the loaded elements (or remove nodes to load \
+        if let Some(sel) = &sl.nodes
+            && crate::shell::nodeset::select_elements(&mesh, sel).is_empty()
+        {
+            return Err(src.error(
+                &lp.key("nodes"),
+                "no element has all four corners in the node set",
+                "enlarge the set to cover the loaded elements (or remove nodes to load \
                      every element)",
-                ));
-            }
+            ));
         }
     }
     for (i, init) in sh.initial.iter().enumerate() {
@@ -1223,7 +1263,7 @@ fn gravity_acts_on(s: &Scene, part: &str) -> bool {
                     .as_ref()
                     .is_none_or(|ps| ps.iter().any(|p| p == part))
         }
-        Interaction::Contact(_) => false,
+        Interaction::Contact(_) | Interaction::LbmDem(_) => false,
     })
 }
 
@@ -1331,7 +1371,7 @@ fn liquid_inside_domain(src: &Source, s: &Scene, d: &BoxSpec) -> Result<(), Scen
     Ok(())
 }
 
-fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
+pub(super) fn positive(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -1358,7 +1398,7 @@ fn length(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneEr
     }
 }
 
-fn nonneg(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
+pub(super) fn nonneg(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -1366,7 +1406,12 @@ fn nonneg(src: &Source, path: &KeyPath, v: f64, fix: &str) -> Result<(), SceneEr
     }
 }
 
-fn vector(src: &Source, path: &KeyPath, v: &[f64], dim: usize) -> Result<(), SceneError> {
+pub(super) fn vector(
+    src: &Source,
+    path: &KeyPath,
+    v: &[f64],
+    dim: usize,
+) -> Result<(), SceneError> {
     if v.len() != dim {
         return Err(src.error(
             path,
