@@ -2,8 +2,10 @@
 
 use super::eos::Eos;
 use super::kernel::{CubicSpline, Kernel, WendlandC2};
+use super::outflow::OpenFaces;
 use super::particles::{Liquid as LiquidParticles, Wall};
 use super::system::{LiquidProps, Params, System, Tank};
+use super::touch;
 use crate::geom::lattice;
 use crate::scene::schema::Part as ScenePart;
 use crate::scene::schema::*;
@@ -31,11 +33,17 @@ pub fn lattice_notes(scene: &Scene) -> Vec<String> {
     let d = scene.run.dimension.clamp(2, 3);
     let mut out = Vec::new();
     for p in &scene.parts {
-        let (name, what, b) = match p {
-            ScenePart::Sph(sp) => (&sp.name, "the region box", &sp.region.box_),
+        // A block with `touch` fills its height exactly (stretched layers).
+        let (name, what, b, fitted) = match p {
+            ScenePart::Sph(sp) => (
+                &sp.name,
+                "the region box",
+                touch::block_box(scene, sp),
+                sp.touch.is_some(),
+            ),
             ScenePart::Walls(w) => match (&w.tank, &w.block) {
-                (Some(t), _) => (&w.name, "the tank's inner box", t),
-                (None, Some(b)) => (&w.name, "the block", b),
+                (Some(t), _) => (&w.name, "the tank's inner box", t.clone(), false),
+                (None, Some(b)) => (&w.name, "the block", b.clone(), false),
                 (None, None) => continue,
             },
             _ => continue,
@@ -43,7 +51,14 @@ pub fn lattice_notes(scene: &Scene) -> Vec<String> {
         let len: Vec<f64> = (0..d).map(|k| b.max[k] - b.min[k]).collect();
         let filled: Vec<f64> = len
             .iter()
-            .map(|&l| lattice::count(l, dx) as f64 * dx)
+            .enumerate()
+            .map(|(k, &l)| {
+                if fitted && k == d - 1 {
+                    l
+                } else {
+                    lattice::count(l, dx) as f64 * dx
+                }
+            })
             .collect();
         let off = len
             .iter()
@@ -153,14 +168,21 @@ fn liquid_of<'a>(scene: &'a Scene, p: &SphPart) -> &'a Liquid {
 fn build_dim<const D: usize, K: Kernel + 'static>(scene: &Scene, sph: &Sph) -> System<D, K> {
     let dx = sph.spacing;
     let h = sph.smoothing_ratio * dx;
-    let blocks: Vec<&SphPart> = scene
+    // Blocks with `touch` resolved to the box they fill.
+    let resolved: Vec<SphPart> = scene
         .parts
         .iter()
         .filter_map(|p| match p {
-            ScenePart::Sph(s) => Some(s),
+            ScenePart::Sph(s) => Some(SphPart {
+                region: Region {
+                    box_: touch::block_box(scene, s),
+                },
+                ..s.clone()
+            }),
             _ => None,
         })
         .collect();
+    let blocks: Vec<&SphPart> = resolved.iter().collect();
     let mut props = Vec::new();
     let mut liquid = LiquidParticles::<D>::default();
     let vol = dx.powi(D as i32);
@@ -178,11 +200,17 @@ fn build_dim<const D: usize, K: Kernel + 'static>(scene: &Scene, sph: &Sph) -> S
             g,
             hydro: std::array::from_fn(|k| mat.density * g[k] / (c0 * c0)),
         });
-        let pts = lattice::fill_box(
+        let (lo, hi) = (
             arr::<D>(&blk.region.box_.min),
             arr::<D>(&blk.region.box_.max),
-            dx,
         );
+        let (pts, vol) = if blk.touch.is_some() {
+            // Layers fitted to the height between the tank's floor and the shell's face.
+            let (pts, dz) = lattice::fill_box_fitted(lo, hi, dx, D - 1);
+            (pts, vol / dx * dz)
+        } else {
+            (lattice::fill_box(lo, hi, dx), vol)
+        };
         let gn = g.iter().map(|x| x * x).sum::<f64>().sqrt();
         let p_surf = if blk.hydrostatic {
             surface_pressure::<D>(scene, &blocks, b, 0)
@@ -289,6 +317,19 @@ fn build_dim<const D: usize, K: Kernel + 'static>(scene: &Scene, sph: &Sph) -> S
         params, dmin, dmax, periodic, liquid, wall, props, wall_names, walls_move,
     );
     system.tanks = tanks;
+    if !scene.run.outflow.is_empty() {
+        let mut open = [[false; 2]; D];
+        for f in &scene.run.outflow {
+            let (a, s) = f.axis_side();
+            open[a][s] = true;
+        }
+        system.outflow = Some(OpenFaces {
+            min: dmin,
+            max: dmax,
+            open,
+            total: Default::default(),
+        });
+    }
     system
 }
 
