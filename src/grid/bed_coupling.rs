@@ -7,7 +7,9 @@
 //! 3. the fluid's projection;
 //! 4. normal probes from the same particles give the fluid's tractions (the wall-stress
 //!    statistics), applied to them as body force densities τ/Δs (a surface particle carries
-//!    the traction of its Δs² face) when the bed is loaded by the probes ([`BedLoad`]);
+//!    the traction of its Δs² face) when the bed is loaded by the probes ([`BedLoad`]); with
+//!    the load by the forcing only the statistics read them, and they are probed in the last
+//!    sub-stage of a step whose tractions are read ([`BedCoupling::tractions_read`]);
 //! 5. the bed's sub-stage, then, when the bed is loaded by the forcing, each particle's
 //!    velocity takes the momentum the forcing of the sub-stage took from it with the
 //!    internal-fluid correction ([`BedLoad::Forcing`]); if bonds broke, particles left
@@ -93,8 +95,15 @@ pub struct BedCoupling {
     /// so a retraction of that size puts the effective wall at the particles, where the
     /// probes start (Breugem 2012's retraction, r_d = 0.3Δx).
     pub retraction: f64,
-    /// Traction on each marker of the last sub-stage [Pa].
+    /// Traction on each marker [Pa]: with the load by the probes of the last sub-stage; with
+    /// the load by the forcing of the last sub-stage of the last step whose tractions were
+    /// read, and empty after a step that was not.
     pub traction: Vec<[f64; 3]>,
+    /// Whether the current step's tractions are read (frames, probes, the wall-stress and the
+    /// channel's statistics). With the load by the forcing nothing else needs them, so they
+    /// are probed in the last sub-stage of such a step only. Back to true after every step:
+    /// the driver clears it before a step whose tractions it will not read.
+    pub tractions_read: bool,
     /// Bonds broken so far (counted from both ends).
     pub broken: usize,
     /// ΔV of a marker [m³].
@@ -159,6 +168,7 @@ impl BedCoupling {
             probe_length: PROBE_CELLS * fluid.mesh.dx,
             retraction: 0.0,
             traction: Vec::new(),
+            tractions_read: true,
             broken: 0,
             marker_volume: bed.spec.spacing.powi(2) * grid_spacing(fluid),
             hold_interior: true,
@@ -299,8 +309,9 @@ impl BedCoupling {
         self.times.forcing += t0.elapsed();
     }
 
-    /// After the projection of sub-stage s: the probed tractions on the markers, the bed's
-    /// sub-stage, erosion and a new surface if bonds broke. Returns the bonds broken.
+    /// After the projection of sub-stage s: the probed tractions on the markers (with the load
+    /// by the forcing in the last sub-stage of a step whose tractions are read only), the
+    /// bed's sub-stage, erosion and a new surface if bonds broke. Returns the bonds broken.
     ///
     /// With [`BedIntegrator::Verlet`] the bed's sub-stage is the fluid's load (the kick of the
     /// load by the forcing, or the probed tractions averaged over the step with the sub-stages'
@@ -316,17 +327,26 @@ impl BedCoupling {
         let inv = 1.0 / bed.spec.spacing;
         // The probes start at the particles (not at retracted markers): the bed has not
         // moved since the forcing.
-        let mk = &self.stage_markers;
-        self.traction = self
-            .markers
-            .par_iter()
-            .zip(&mk.v)
-            .map(|(&i, v)| {
-                let x = bed.position(i);
-                traction_with_length(fluid, x, self.surface.normal[i], *v, lp).map(|t| rho * t)
-            })
-            .collect();
         let forcing = self.load == BedLoad::Forcing;
+        let last = s == RK3.len() - 1;
+        if !forcing || (last && self.tractions_read) {
+            let mk = &self.stage_markers;
+            self.traction = self
+                .markers
+                .par_iter()
+                .zip(&mk.v)
+                .map(|(&i, v)| {
+                    let x = bed.position(i);
+                    let n = self.surface.normal[i];
+                    traction_with_length(fluid, x, n, *v, lp).map(|t| rho * t)
+                })
+                .collect();
+        } else {
+            self.traction.clear();
+        }
+        if last {
+            self.tractions_read = true;
+        }
         let verlet = self.integrator == BedIntegrator::Verlet;
         let cs = RK3[s].0 + RK3[s].1;
         if !forcing {

@@ -88,6 +88,13 @@ impl Interaction for BedIbm {
 
     fn after_stage(&mut self, parts: &mut [Box<dyn Part>], s: usize, dt: f64) {
         if let Some((f, b)) = pair(parts, self.fluid, self.bed) {
+            // The statistics of the fluid's next step read this step's lower wall.
+            if s == 2
+                && f.may_sample_next()
+                && let Some(c) = &mut b.coupling
+            {
+                c.tractions_read = true;
+            }
             b.solid_stage(&f.fluid, s, dt);
             if s == 2
                 && let Some(c) = &b.coupling

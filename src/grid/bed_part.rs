@@ -287,6 +287,16 @@ impl Part for BedPart {
 
     fn kick(&mut self, _dt: f64) {}
 
+    /// A step not recorded reads no traction (unless the fluid's statistics read them at the
+    /// next step: the `ibm` interaction asks, [`GridPart::may_sample_next`]).
+    ///
+    /// [`GridPart::may_sample_next`]: super::part::GridPart::may_sample_next
+    fn before_step(&mut self, recorded: bool) {
+        if let Some(c) = &mut self.coupling {
+            c.tractions_read = recorded;
+        }
+    }
+
     fn drift(&mut self, _dt: f64) {}
 
     fn forces(&mut self, _timers: &mut Timers) -> Result<(), Failure> {

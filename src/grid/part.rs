@@ -190,6 +190,15 @@ impl GridPart {
         timers.update += t.correction;
     }
 
+    /// Whether the next step may sample the statistics (a sample reads the lower wall set at
+    /// the end of the step before it): its count is a sampling one and the window has not
+    /// ended (whether it has started is not known before its step size).
+    pub fn may_sample_next(&self) -> bool {
+        self.window.as_ref().is_some_and(|w| {
+            (self.steps + 1).is_multiple_of(w.every) && w.end.is_none_or(|e| self.time <= e)
+        })
+    }
+
     /// Re_τ = u_τ h/ν (h half the height), C_f = 2τ_w/U_b², τ_w the mean over both walls.
     /// Over a bed ([`GridPart::lower_wall`]) the lower wall is the bed's, h half the height
     /// above it and U_b the bulk velocity above it (the box's over the share above the bed).

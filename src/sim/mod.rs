@@ -606,6 +606,10 @@ impl Simulation {
                 });
             }
             let dt = self.clock.dt.min(self.end_time - self.clock.time);
+            let recorded = self.records_at(self.clock.time + dt);
+            for p in &mut self.parts {
+                p.before_step(recorded);
+            }
             self.step_once(dt)?;
             // Counted after the step: outflow faces remove particles as the run goes.
             item_steps += self.item_steps_of_last_step() as u64;
@@ -624,18 +628,26 @@ impl Simulation {
         })
     }
 
+    /// Whether [`Simulation::record`] at time t writes probes or an output (what parts read).
+    fn records_at(&self, t: f64) -> bool {
+        self.is_due(t, self.clock.next_probe) || self.is_due(t, self.clock.next_output)
+    }
+
+    /// Whether a record due at `next` is due at time t.
+    fn is_due(&self, t: f64, next: f64) -> bool {
+        t >= next - 1e-9 * self.probe_interval.min(self.output_interval)
+    }
+
     /// Probes, globals, frames and checkpoints that are due at the current time.
     fn record(&mut self) -> Result<(), RunError> {
         let t = self.clock.time;
-        let tol = 1e-9 * self.probe_interval.min(self.output_interval);
-        let due = |next: f64| t >= next - tol;
         let t0 = Instant::now();
-        if due(self.clock.next_probe) {
+        if self.is_due(t, self.clock.next_probe) {
             self.sample();
             advance_due(&mut self.clock.next_probe, t + 1e-12, self.probe_interval);
         }
         let t1 = Timers::lap(&mut self.timers.probes, t0);
-        if due(self.clock.next_output) {
+        if self.is_due(t, self.clock.next_output) {
             if self.write_vtk {
                 for p in &self.parts {
                     for file in p.write_frame(&self.out_dir, self.clock.frame)? {

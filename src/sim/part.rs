@@ -236,6 +236,11 @@ pub trait Part: Send {
     fn subcycles(&self) -> bool {
         false
     }
+    /// Before each step of [`crate::sim::Simulation::run`]: whether the driver records the
+    /// probes or an output (frames, result files) at the step's end. A part may then skip work
+    /// whose results only those read; without the call (a caller stepping on its own) it must
+    /// assume they are read.
+    fn before_step(&mut self, _recorded: bool) {}
     /// Sub-stages of the part's own Runge–Kutta scheme; 0 (the default) for parts advanced
     /// by the kick–drift–kick phases. A scene holding a staged part is advanced stage-wise.
     fn stages(&self) -> usize {

@@ -481,3 +481,129 @@ fn couette_bed_wall_stress_pdf_is_a_spike_at_one() {
     let mean = *common::probe(&sim, "erosion.shear_mean").last().unwrap();
     assert!(mean > 0.5 && mean < strength, "mean shear {mean}");
 }
+
+/// The probes only where read (the load by the forcing: they load nothing, and the frames, the
+/// probes, the wall-stress files and the channel statistics are their only readers). A run
+/// that records every 0.01 s (one step in five or so) and samples the statistics every 4th
+/// step writes the same frames, wall-stress files and statistics as a run that records every
+/// step, byte for byte, and the same probe rows at its times, bit for bit (the step sizes do
+/// not depend on what is recorded). The statistics read the lower wall of the step before
+/// their sample, which the interaction probes on its own.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn lazy_probes_write_what_probing_every_step_writes() {
+    let dir = common::tempdir();
+    let channel = "\n[[probe]]\nname = \"ch\"\nkind = \"channel\"\npart = \"fluid\"\n";
+    let text = format!("{COUETTE}{channel}");
+    let run = |probe: &str, name: &str| {
+        let out = dir.path().join(name);
+        let set = [
+            probe,
+            "run.output_interval=0.01",
+            "output.vtk=true",
+            "part[0].statistics={ start = 0.0, every = 4 }",
+        ];
+        let mut sim = common::build(&text, &set, &out);
+        sim.run().expect("run");
+        (sim, out)
+    };
+    let (every, every_dir) = run("run.probe_interval=1e-6", "every");
+    let (lazy, lazy_dir) = run("run.probe_interval=0.01", "lazy");
+    assert_eq!(every.step_count(), lazy.step_count());
+    let rows = |s: &Simulation| s.probe_series.as_ref().unwrap().rows().to_vec();
+    let (all, some) = (rows(&every), rows(&lazy));
+    assert!(
+        some.len() >= 5 && all.len() > 3 * some.len(),
+        "{} {}",
+        all.len(),
+        some.len()
+    );
+    for r in &some {
+        let twin = all.iter().find(|a| a[0] == r[0]);
+        assert_eq!(twin, Some(r), "probe row at t = {}", r[0]);
+    }
+    let shear = common::probe(&lazy, "erosion.shear_mean");
+    assert!(
+        shear[1..].iter().all(|&s| s > 0.0),
+        "unprobed rows: {shear:?}"
+    );
+    let mut files: Vec<_> = std::fs::read_dir(&every_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| {
+            [".vtp", ".vtr", "wall_stress", "statistics"]
+                .iter()
+                .any(|k| n.contains(k))
+        })
+        .collect();
+    files.sort();
+    assert!(files.len() >= 18, "{files:?}");
+    for f in &files {
+        let read = |d: &std::path::Path| std::fs::read(d.join(f)).expect(f);
+        assert!(read(&every_dir) == read(&lazy_dir), "{f} differs");
+    }
+}
+
+/// The coupling told that a step's tractions are not read skips its probes and keeps none:
+/// fluid and bed advance to the same bits as a coupling that reads every step, the tractions
+/// of the steps read are the same bits, and after a step not read there are none (a reader
+/// that was missed sees no traction rather than a stale one).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn unread_steps_probe_nothing_and_change_nothing() {
+    let dz = 1.0 / 16.0;
+    let make = || {
+        let mut f = Fluid::new(Config {
+            cells: [8, 8, 16],
+            length: [0.5, 0.5, 1.0],
+            stretching: 0.0,
+            nu: 1.0,
+            boundaries: Boundaries {
+                y: YBoundary::Periodic,
+                z: [Wall::NoSlip([0.0, 0.0]), Wall::NoSlip([1.0, 0.0])],
+            },
+            forcing: Forcing::None,
+            cfl: 0.9,
+        });
+        f.set_velocity(|_| [0.0; 3]);
+        let bed = Bed::new(BedSpec {
+            cells: [8, 8, 5],
+            spacing: dz,
+            origin: [0.0; 3],
+            horizon_ratio: 3.0,
+            fixed_layers: 3,
+            material: Pmb::solid_3d_from_youngs(1e4, 1.0, 3.0 * dz, 5.0),
+            periodic: [true; 2],
+            quadrature: Quadrature::Full,
+        })
+        .unwrap();
+        let mut c = BedCoupling::new(&f, &bed, 3, 1.0).unwrap();
+        c.retraction = 0.3 * dz;
+        (f, bed, c)
+    };
+    let (mut fa, mut ba, mut ca) = make();
+    let (mut fb, mut bb, mut cb) = make();
+    let dt = fa.stable_dt().min(0.9 * ba.stable_dt());
+    for step in 0..20 {
+        let read = step % 3 == 2;
+        cb.tractions_read = read;
+        ca.step(&mut fa, &mut ba, dt);
+        cb.step(&mut fb, &mut bb, dt);
+        assert!(
+            cb.tractions_read,
+            "step {step}: back to read after the step"
+        );
+        if read {
+            assert_eq!(bits(&ca.traction), bits(&cb.traction), "step {step}");
+            assert_eq!(cb.traction.len(), 64);
+        } else {
+            assert!(cb.traction.is_empty(), "step {step}");
+        }
+    }
+    assert_eq!(bits(&ba.u), bits(&bb.u), "bed displacements");
+    assert_eq!(bits(&ba.v), bits(&bb.v), "bed velocities");
+    let flat = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(flat(&fa.u), flat(&fb.u), "fluid u");
+    assert_eq!(flat(&fa.p), flat(&fb.p), "fluid p");
+    assert!(ca.traction.iter().any(|t| t[0] > 0.0), "the lid's shear");
+}
