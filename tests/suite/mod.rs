@@ -3,6 +3,7 @@ pub mod common;
 mod acoustic;
 mod bed;
 mod bed_driver;
+mod bed_forcing_load;
 mod bed_interior;
 mod bed_stability;
 mod cli;
