@@ -182,6 +182,26 @@ fn load_distribution() {
             per_layer / uniform,
             corrected / uniform
         );
+        // The x velocity of the rows of u points at z = 3.5, 4.5, 5.5 and 6.5 Δz (the held
+        // row, the markers' row, the rows above), the plane's mean.
+        let m = &f.mesh;
+        let row = |k: usize| {
+            let n = (m.n[0] * m.n[1]) as f64;
+            (1..=m.n[1])
+                .flat_map(|j| (1..=m.n[0]).map(move |i| (i, j)))
+                .map(|(i, j)| f.u[m.idx(i, j, k)])
+                .sum::<f64>()
+                / n
+        };
+        println!(
+            "  u rows at z = 3.5, 4.5, 5.5, 6.5 Δz: {:+.4e} {:+.4e} {:+.4e} {:+.4e} (the markers' \
+             row over the row above {:+.3})",
+            row(4),
+            row(5),
+            row(6),
+            row(7),
+            row(5) / row(6)
+        );
         println!(
             "  top over layer 3 (the shear of the surface bonds): coupled {:.4e}, static {:.4e} \
              (ratio {:.3})",
