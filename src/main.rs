@@ -215,6 +215,10 @@ enum Command {
         /// bond-force pass per step) instead of the fluid's RK3.
         #[arg(long)]
         bed_verlet: bool,
+        /// With --bed-verlet: one bond-force pass per this many fluid steps (the `ibm` key
+        /// `bed_interval`); --steps must be a multiple of it.
+        #[arg(long, default_value_t = 1, requires = "bed_verlet")]
+        bed_interval: usize,
         /// Time D2Q9 lattice Boltzmann steps instead (MLUPS, TRT and BGK, f64, periodic,
         /// 5 × steps each).
         #[arg(long, conflicts_with_all = ["shell", "peri", "coupled", "grid", "grid_bed"])]
@@ -470,6 +474,7 @@ fn dispatch(cmd: Command) -> Result<()> {
             bed_layers,
             rounds,
             bed_verlet,
+            bed_interval,
             lbm,
             lbm_nodes,
             spacing,
@@ -491,7 +496,8 @@ fn dispatch(cmd: Command) -> Result<()> {
                 let r = pool
                     .install(|| {
                         let (st, r) = (steps.max(1), rounds.max(1));
-                        rupture::grid::bed_bench::run(c, bed_layers, st, r, bed_verlet)
+                        let verlet = bed_verlet.then_some(bed_interval);
+                        rupture::grid::bed_bench::run(c, bed_layers, st, r, verlet)
                     })
                     .map_err(anyhow::Error::msg)?;
                 print!("{r}");

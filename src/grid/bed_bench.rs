@@ -11,7 +11,8 @@
 //! doubling the markers), so every timed step costs the same. The surface detection that runs
 //! in each sub-stage that breaks bonds is timed on its own after the rounds: over the whole
 //! bed, then near one eroded top particle (what the coupling runs), and the markers' and held
-//! interior's rebuild that follows either.
+//! interior's rebuild that follows either. With `--bed-verlet --bed-interval k` the timed
+//! steps are whole cycles of the multi-rate Verlet bed (one force pass per k steps).
 
 use std::fmt;
 use std::time::{Duration, Instant};
@@ -102,8 +103,12 @@ pub struct BedBenchReport {
     pub rebuild: f64,
     pub broken: usize,
     pub load: Option<String>,
-    /// The bed advanced by velocity Verlet (else the fluid's RK3).
-    pub verlet: bool,
+    /// The bed advanced by velocity Verlet with a force pass per this many steps (else by
+    /// the fluid's RK3).
+    pub verlet: Option<usize>,
+    /// The step [s] and whether the bed's bound set it (else the fluid's).
+    pub dt: f64,
+    pub bed_limited: bool,
 }
 
 fn min(v: &[f64]) -> f64 {
@@ -125,11 +130,17 @@ impl fmt::Display for BedBenchReport {
             self.rounds,
             self.steps,
             self.threads,
-            if self.verlet {
-                "velocity Verlet (one force pass per step)"
-            } else {
-                "the fluid's RK3"
+            match self.verlet {
+                Some(1) => "velocity Verlet (one force pass per step)".to_string(),
+                Some(k) => format!("velocity Verlet (one force pass per {k} steps)"),
+                None => "the fluid's RK3".to_string(),
             }
+        )?;
+        writeln!(
+            f,
+            "  step:                  {:.4e} s (set by the {})",
+            self.dt,
+            if self.bed_limited { "bed" } else { "fluid" }
         )?;
         writeln!(
             f,
@@ -189,20 +200,29 @@ impl fmt::Display for BedBenchReport {
     }
 }
 
-/// Times `rounds` × (`steps` fluid-only steps, then `steps` coupled steps), after one
-/// warm-up step of each, at one step size: the smaller of the fluid's and 0.9 × the bed's
-/// RK3 bound at the start.
+/// Times `rounds` × (`steps` fluid-only steps, then `steps` coupled steps), after a warm-up
+/// of one step of the fluid and one Verlet cycle (k steps) or one step of the coupled
+/// case, at one step size: the smallest of the fluid's, 0.9 × the bed's RK3 bound and, for a
+/// Verlet bed of k steps a force pass, 0.9 × its bound 2/ω_max over k, at the start.
+/// `verlet`: Some(k) for the Verlet bed; the timed steps are whole cycles.
 pub fn run(
     cells: [usize; 3],
     layers: usize,
     steps: usize,
     rounds: usize,
-    verlet: bool,
+    verlet: Option<usize>,
 ) -> Result<BedBenchReport, String> {
     if layers <= 3 || layers + 8 > cells[2] {
         return Err(format!(
             "--bed-layers {layers}: give 4 to {} layers (3 fixed, at least 8 cells above)",
             cells[2].saturating_sub(8)
+        ));
+    }
+    let k = verlet.unwrap_or(1);
+    if k == 0 || !steps.is_multiple_of(k) {
+        return Err(format!(
+            "--steps {steps} with --bed-interval {k}: give a multiple of the interval (whole \
+             cycles of the bed)"
         ));
     }
     let t0 = Instant::now();
@@ -212,12 +232,19 @@ pub fn run(
     let mut alone = fluid(cells, layers);
     let mut c = BedCoupling::new(&coupled, &bed, 3, 1.0)?;
     c.retraction = 0.3 * coupled.mesh.dx;
-    if verlet {
+    if verlet.is_some() {
         c.integrator = BedIntegrator::Verlet;
+        c.interval = k;
     }
-    let dt = coupled.stable_dt().min(0.9 * bed.stable_dt());
+    let fluid_dt = coupled.stable_dt();
+    let mut dt = fluid_dt.min(0.9 * bed.stable_dt());
+    if verlet.is_some() {
+        dt = dt.min(0.9 * bed.verlet_stable_dt() / k as f64);
+    }
     alone.step(dt);
-    c.step(&mut coupled, &mut bed, dt);
+    for _ in 0..k {
+        c.step(&mut coupled, &mut bed, dt);
+    }
     coupled.times = Default::default();
     c.times = Default::default();
     let broken0 = c.broken;
@@ -287,5 +314,7 @@ pub fn run(
         broken: c.broken - broken0,
         load: crate::bench::load_average(),
         verlet,
+        dt,
+        bed_limited: dt < fluid_dt,
     })
 }

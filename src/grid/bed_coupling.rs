@@ -41,7 +41,7 @@
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::bed_interior::{self, Interior};
 use super::fluid::{Fluid, RK3};
@@ -69,17 +69,33 @@ pub enum BedIntegrator {
     /// The fluid's RK3: a force pass in each sub-stage (the study's scheme).
     #[default]
     Rk3,
-    /// Velocity Verlet over the fluid's step: one force pass per step, the fluid's load
-    /// kicking the bed and the bed drifting in each sub-stage (see [`BedCoupling::solid_stage`]).
+    /// Velocity Verlet over a cycle of [`BedCoupling::interval`] fluid steps: one force pass
+    /// per cycle, the fluid's load kicking the bed and the bed drifting in each sub-stage (see
+    /// [`BedCoupling::solid_stage`]).
     Verlet,
+}
+
+/// Where the Verlet bed stands in its cycle of k fluid steps (the `ibm` key `bed_interval`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct VerletCycle {
+    /// Fluid steps done in the current cycle (0: the next step opens one).
+    pub steps: usize,
+    /// Their time, Σ Δt [s].
+    pub elapsed: f64,
+    /// K̂ = kΔt₀, the cycle's length the opening kick ½K̂ a_n assumed [s].
+    pub planned: f64,
 }
 
 pub struct BedCoupling {
     pub ibm: Ibm,
     pub load: BedLoad,
     pub integrator: BedIntegrator,
+    /// k: the Verlet bed's force pass comes once per k fluid steps (1 with RK3).
+    pub interval: usize,
+    /// The Verlet bed's place in its cycle of `interval` steps.
+    pub cycle: VerletCycle,
     /// The bed's accelerations are those of its current state (the Verlet bed's opening kick
-    /// needs them; false until the first force pass, and after a restart).
+    /// needs them; false until the first force pass).
     pub primed: bool,
     pub surface: Surface,
     /// Free surface particles that are not eroded: markers and probe roots.
@@ -165,6 +181,8 @@ impl BedCoupling {
             interior: Interior::default(),
             load: BedLoad::default(),
             integrator: BedIntegrator::default(),
+            interval: 1,
+            cycle: VerletCycle::default(),
             primed: false,
             gain: Default::default(),
             inside: None,
@@ -251,7 +269,7 @@ impl BedCoupling {
     /// The forcing of sub-stage s on the fluid's predicted velocity (between
     /// [`Fluid::predict_stage`] and [`Fluid::project_stage`]).
     pub fn force_stage(&mut self, fluid: &mut Fluid, bed: &mut Bed, s: usize, dt: f64) {
-        if self.integrator == BedIntegrator::Verlet && s == 0 {
+        if self.integrator == BedIntegrator::Verlet && s == 0 && self.cycle.steps == 0 {
             let t = Instant::now();
             if !self.primed {
                 let broke = bed.compute_forces();
@@ -262,7 +280,9 @@ impl BedCoupling {
                 }
             }
             let t = Instant::now();
-            bed.kick(0.5 * dt);
+            // The cycle's length as if its k steps were all this one's (k = 1: exactly Δt).
+            self.cycle.planned = self.interval as f64 * dt;
+            bed.kick(0.5 * self.cycle.planned);
             self.times.solid += t.elapsed();
         }
         let bed = &*bed;
@@ -303,12 +323,14 @@ impl BedCoupling {
     /// sub-stage, erosion and a new surface if bonds broke. Returns the bonds broken.
     ///
     /// With [`BedIntegrator::Verlet`] the bed's sub-stage is the fluid's load (the kick of the
-    /// load by the forcing, or the probed tractions averaged over the step with the sub-stages'
-    /// weights c_s) and a drift u += c_s Δt v; the bond forces are evaluated once, at the
-    /// step's end, and kick the velocity by ½Δt a there and at the next step's start. The
-    /// markers of a sub-stage sit where the bed has drifted to by the sub-stage's start and
-    /// move with its velocity then, so the forcing and the bed's motion agree; the fluid's
-    /// momentum goes to the bed as in the RK3 scheme, in full.
+    /// load by the forcing, or the probed tractions averaged over the cycle with the
+    /// sub-stages' weights c_sΔt/K̂) and a drift u += c_s Δt v; the bond forces are evaluated
+    /// once per cycle of k = [`BedCoupling::interval`] steps, at the end of its k-th step,
+    /// and kick the velocity by ½K a there and at the next cycle's start (K = Σ Δt over the
+    /// cycle; see [`BedCoupling::close_cycle`]). The markers of a sub-stage sit where the bed
+    /// has drifted to by the sub-stage's start and move with its velocity then, so the
+    /// forcing and the bed's motion agree; the fluid's momentum goes to the bed as in the RK3
+    /// scheme, in full.
     pub fn solid_stage(&mut self, fluid: &Fluid, bed: &mut Bed, s: usize, dt: f64) -> usize {
         let t0 = Instant::now();
         let rho = self.fluid_density;
@@ -330,16 +352,19 @@ impl BedCoupling {
         let verlet = self.integrator == BedIntegrator::Verlet;
         let cs = RK3[s].0 + RK3[s].1;
         if !forcing {
+            // The sub-stage's weight in the cycle's mean (c_s when k = 1: Δt/K̂ is then 1).
+            let w = cs * (dt / self.cycle.planned);
+            let opens = s == 0 && self.cycle.steps == 0;
             for (&i, t) in self.markers.iter().zip(&self.traction) {
                 let b = &mut bed.body_force[i];
                 if !verlet {
                     *b = t.map(|c| c * inv);
                 } else {
-                    if s == 0 {
+                    if opens {
                         *b = [0.0; 3];
                     }
                     for q in 0..3 {
-                        b[q] += cs * t[q] * inv;
+                        b[q] += w * t[q] * inv;
                     }
                 }
             }
@@ -352,10 +377,14 @@ impl BedCoupling {
             }
             bed.drift(cs * dt);
             if s == RK3.len() - 1 {
-                let broke = bed.compute_forces();
-                bed.kick(0.5 * dt);
                 bed.time += dt;
-                broke
+                self.cycle.steps += 1;
+                self.cycle.elapsed += dt;
+                if self.cycle.steps >= self.interval {
+                    self.close_cycle(bed)
+                } else {
+                    0
+                }
             } else {
                 0
             }
@@ -371,6 +400,29 @@ impl BedCoupling {
         if broke > 0 {
             self.after_breaks(fluid, bed, broke);
         }
+        broke
+    }
+
+    /// The end of the Verlet bed's cycle: the force pass at the drifted positions (bonds
+    /// break here) and the closing kick ½K a_{n+1}, K the cycle's time. Where the fluid's
+    /// step changed within the cycle, K differs from the opening kick's K̂: a_n's kick is
+    /// made up to ½K a_n first, and the probed load's mean (weights c_sΔt/K̂) rescaled by
+    /// K̂/K, so that each force acts for its share of the cycle. Returns the bonds broken.
+    fn close_cycle(&mut self, bed: &mut Bed) -> usize {
+        let VerletCycle {
+            elapsed, planned, ..
+        } = std::mem::take(&mut self.cycle);
+        if elapsed != planned {
+            bed.kick(0.5 * (elapsed - planned));
+            if self.load == BedLoad::Probe {
+                let r = planned / elapsed;
+                for &i in &self.markers {
+                    bed.body_force[i] = bed.body_force[i].map(|b| b * r);
+                }
+            }
+        }
+        let broke = bed.compute_forces();
+        bed.kick(0.5 * elapsed);
         broke
     }
 

@@ -55,6 +55,7 @@ impl BedIbm {
         c.retraction = spec.retraction * f.fluid.mesh.dx;
         b.bed.damping = spec.bed_damping;
         c.integrator = spec.bed_integrator;
+        c.interval = spec.bed_interval;
         if !spec.hold_interior || spec.bed_load != c.load {
             c.hold_interior = spec.hold_interior;
             c.load = spec.bed_load;

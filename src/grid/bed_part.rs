@@ -14,7 +14,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::bed_coupling::{BedCoupling, BedIntegrator};
+use super::bed_coupling::{BedCoupling, BedIntegrator, VerletCycle};
 use super::fluid::Fluid;
 use super::wall_stress::{WallStress, shear_strength};
 use crate::output::vtk::{Field, FieldData, PointCloud, write_polydata};
@@ -29,8 +29,9 @@ use crate::sim::part::{Description, Failure, FailureKind, Globals, Part, Timers}
 /// (`rupture bench --peri`, 2 threads on the project's 2-core machine: 2.7e8).
 pub const BED_RATE: f64 = 2.7e8;
 
-/// Step safety factor on the bed's RK3 bound (the fluid's Courant number plays this role).
-const SAFETY: f64 = 0.9;
+/// Step safety factor on the bed's RK3 or Verlet bound (the fluid's Courant number plays
+/// this role); with a Verlet cycle of k steps, on the cycle's length kΔt.
+pub const SAFETY: f64 = 0.9;
 
 pub struct BedPart {
     name: String,
@@ -57,6 +58,10 @@ struct State {
     /// The fluid's momentum inside the particles after the last projection (the load by
     /// the forcing's internal-fluid correction starts from it).
     inside: Option<Vec<[f64; 3]>>,
+    /// The Verlet bed's cycle and whether its saved accelerations are those of its last force
+    /// pass (false from an RK3 bed: a Verlet restart of it evaluates the forces first).
+    cycle: VerletCycle,
+    primed: bool,
 }
 
 /// One part per `[[part]] kind = "bed"` of a validated scene.
@@ -221,8 +226,8 @@ impl Part for BedPart {
         let [nx, ny, nz] = b.spec.cells;
         let bonds = b.bond_count();
         let passes = match &self.coupling {
-            Some(c) if c.integrator == BedIntegrator::Verlet => 1,
-            _ => 3,
+            Some(c) if c.integrator == BedIntegrator::Verlet => 1.0 / c.interval as f64,
+            _ => 3.0,
         };
         let coupling = match &self.coupling {
             Some(c) => format!(
@@ -239,7 +244,7 @@ impl Part for BedPart {
             count: b.len(),
             detail: format!(
                 "PMB bed {nx}×{ny}×{nz} of Δs {:.3e} m, {} particles ({} fixed in {} layers), \
-                 {bonds} bonds, δ = {:.2} Δs, {}; {coupling}; step {:.3e} s; per step {passes} \
+                 {bonds} bonds, δ = {:.2} Δs, {}; {coupling}; step {:.3e} s; per step {passes:.3} \
                  force passes, about {:.3} s at {BED_RATE:.1e} bond-updates/s",
                 b.spec.spacing,
                 b.len(),
@@ -255,7 +260,7 @@ impl Part for BedPart {
                     "unbreakable bonds".into()
                 },
                 self.stable_dt(),
-                passes as f64 * bonds as f64 / BED_RATE
+                passes * bonds as f64 / BED_RATE
             ),
         }]
     }
@@ -278,8 +283,9 @@ impl Part for BedPart {
 
     fn stable_dt(&self) -> f64 {
         match &self.coupling {
+            // A cycle of k steps of at most this each stays within SAFETY × the bound.
             Some(c) if c.integrator == BedIntegrator::Verlet => {
-                SAFETY * self.bed.verlet_stable_dt()
+                SAFETY * self.bed.verlet_stable_dt() / c.interval as f64
             }
             _ => SAFETY * self.bed.stable_dt(),
         }
@@ -420,6 +426,14 @@ impl Part for BedPart {
             history: self.history.clone(),
             surface: self.coupling.as_ref().map(|c| c.surface.clone()),
             inside: self.coupling.as_ref().and_then(|c| c.inside.clone()),
+            cycle: self
+                .coupling
+                .as_ref()
+                .map_or_else(VerletCycle::default, |c| c.cycle),
+            primed: self
+                .coupling
+                .as_ref()
+                .is_some_and(|c| c.integrator == BedIntegrator::Verlet && c.primed),
         };
         postcard::to_stdvec(&s).unwrap_or_default()
     }
@@ -441,6 +455,10 @@ impl Part for BedPart {
             }
             c.inside = s.inside.filter(|m| m.len() == self.bed.len());
             c.broken = self.bed.broken_count();
+            // Mid-cycle, the Verlet bed continues its cycle with the saved accelerations
+            // (its opening kick is behind it); at a cycle's end it kicks with them.
+            c.cycle = s.cycle;
+            c.primed = s.primed;
         }
         Ok(())
     }

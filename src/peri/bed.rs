@@ -101,6 +101,11 @@ pub struct BedState {
     pub v: Vec<[f64; 3]>,
     pub old_v: Vec<[f64; 3]>,
     pub old_a: Vec<[f64; 3]>,
+    /// The last force pass's accelerations and the body force: a Verlet bed kicks with them
+    /// at its next cycle's start (and mid-cycle, its probed load is summed into the body
+    /// force), so a restart continues without a force pass of its own.
+    pub a: Vec<[f64; 3]>,
+    pub body_force: Vec<[f64; 3]>,
     pub broken: Vec<u8>,
     pub detached: Vec<bool>,
     pub time: f64,
@@ -359,23 +364,19 @@ impl Bed {
 
     /// ω_max = √(2 Σ_j c V_j β/(ρ |ξ|)) [1/s].
     fn omega_max(&self) -> f64 {
-        let stiff: f64 = self
-            .stencil
-            .iter()
-            .map(|o| self.spec.material.c * o.weight / o.length)
-            .sum();
-        (2.0 * stiff / self.spec.material.density).sqrt()
+        omega_max_of(&self.spec.material, &self.stencil)
     }
 
     /// Largest stable velocity-Verlet step: 2/ω_max, with a damping ζ also below 1/ζ (its
     /// explicit kicks halve the velocity's decay error there).
     pub fn verlet_stable_dt(&self) -> f64 {
-        let damped = if self.damping > 0.0 {
-            1.0 / self.damping
-        } else {
-            f64::INFINITY
-        };
-        (2.0 / self.omega_max()).min(damped)
+        verlet_bound(self.omega_max(), self.damping)
+    }
+
+    /// [`Bed::verlet_stable_dt`] of a spec and damping, without building the lattice (the
+    /// scene check's bound on `bed_interval`).
+    pub fn verlet_stable_dt_of(spec: &BedSpec, damping: f64) -> f64 {
+        verlet_bound(omega_max_of(&spec.material, &Self::stencil(spec)), damping)
     }
 
     /// A kick of the free particles by the last force pass: v += h a (velocity Verlet).
@@ -612,6 +613,8 @@ impl Bed {
             v: self.v.clone(),
             old_v: self.old_v.clone(),
             old_a: self.old_a.clone(),
+            a: self.a.clone(),
+            body_force: self.body_force.clone(),
             broken: self.broken.iter().map(|b| b.load(Relaxed)).collect(),
             detached: self.detached.clone(),
             time: self.time,
@@ -625,6 +628,8 @@ impl Bed {
             s.v.len(),
             s.old_v.len(),
             s.old_a.len(),
+            s.a.len(),
+            s.body_force.len(),
             s.detached.len(),
         ];
         if sizes.iter().any(|&m| m != n) {
@@ -651,6 +656,8 @@ impl Bed {
         self.v = s.v;
         self.old_v = s.old_v;
         self.old_a = s.old_a;
+        self.a = s.a;
+        self.body_force = s.body_force;
         self.detached = s.detached;
         self.time = s.time;
         Ok(())
@@ -674,6 +681,22 @@ impl Bed {
             })
             .collect()
     }
+}
+
+/// ω_max = √(2 Σ_j c V_j β/(ρ |ξ|)) of a material over a stencil [1/s].
+fn omega_max_of(m: &Pmb, stencil: &[Offset]) -> f64 {
+    let stiff: f64 = stencil.iter().map(|o| m.c * o.weight / o.length).sum();
+    (2.0 * stiff / m.density).sqrt()
+}
+
+/// 2/ω_max, and below 1/ζ with a damping ζ.
+fn verlet_bound(omega: f64, damping: f64) -> f64 {
+    let damped = if damping > 0.0 {
+        1.0 / damping
+    } else {
+        f64::INFINITY
+    };
+    (2.0 / omega).min(damped)
 }
 
 /// y += h x, component by component, in parallel (a Verlet kick or drift).

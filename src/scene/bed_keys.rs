@@ -139,6 +139,13 @@ pub const INTERACTION_IBM: &[Key] = &[
         r#""rk3""#,
         r#""rk3": the bed in the fluid's RK3 sub-stages, a bond-force pass in each (the study's scheme); "verlet": velocity Verlet over the fluid's step, one bond-force pass per step, the fluid's load and the bed's drift in each sub-stage, stable to ω_max Δt = 2 (docs/ibm.md, The coupled step's cost)"#,
     ),
+    key(
+        r#"bed_interval"#,
+        r#"integer"#,
+        r#"steps"#,
+        r#"1"#,
+        r#"with bed_integrator = "verlet": one bond-force pass per k fluid steps (multi-rate velocity Verlet: the kicks ½KΔ a at a cycle's start and end, K the cycle's time, the fluid's load and the drift in every sub-stage), 1 to 64; k fluid steps at the bulk velocity's step must fit in 0.9 × the bed's bound 2/ω_max, and the bed holds every step below 0.9 × 2/(k ω_max) (docs/ibm.md, The bed once per k steps)"#,
+    ),
 ];
 
 pub const PROBE_EROSION: &[Key] = &[

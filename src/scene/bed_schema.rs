@@ -93,6 +93,13 @@ pub struct IbmSpec {
     /// How the bed is advanced: the fluid's RK3 or velocity Verlet over the fluid's step.
     #[serde(default)]
     pub bed_integrator: crate::grid::bed_coupling::BedIntegrator,
+    /// The Verlet bed's force pass once per this many fluid steps.
+    #[serde(default = "default_bed_interval")]
+    pub bed_interval: usize,
+}
+
+fn default_bed_interval() -> usize {
+    1
 }
 
 fn default_hold_interior() -> bool {

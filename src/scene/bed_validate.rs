@@ -13,6 +13,13 @@ pub const BED_PARTICLES_MAX: usize = 20_000_000;
 pub const BED_HORIZON_MAX: f64 = 3.5;
 /// Most forcing passes per sub-stage.
 pub const IBM_ITERATIONS_MAX: usize = 10;
+/// Most fluid steps per force pass of a Verlet bed.
+pub const BED_INTERVAL_MAX: usize = 64;
+/// The fastest |u|/Δx + |v|/Δy + |w|/Δz of a channel over U/Δx, U its bulk velocity (the
+/// coarse erosion case's measured step, 0.064–0.068 s at cfl 0.95 and Δ = H/24 to t = 4,
+/// puts it at 2.1; the laminar start's peak is 1.5): the fluid's step the check of
+/// `bed_interval` assumes.
+const FASTEST_OVER_BULK: f64 = 2.0;
 
 fn root() -> KeyPath {
     KeyPath::default()
@@ -333,7 +340,105 @@ pub fn coupling(src: &Source, s: &Scene, p: &KeyPath, c: &IbmSpec) -> Result<(),
         &p.key("fluid_density"),
         c.fluid_density,
         "the fluid's density in kg/m³, e.g. fluid_density = 1000.0",
-    )
+    )?;
+    bed_interval(src, s, p, c, g)
+}
+
+/// `bed_interval`: 1 to [`BED_INTERVAL_MAX`], more than 1 only for the Verlet bed, and k
+/// of the fluid's steps at its bulk velocity within 0.9 × the bed's Verlet bound (with fewer
+/// steps than that the bed would hold the fluid's step below its own, and the run would be
+/// slower than with a smaller k). The bed's bound holds in the run whatever the flow does: it
+/// keeps the step below 0.9 × 2/(k ω_max).
+fn bed_interval(
+    src: &Source,
+    s: &Scene,
+    p: &KeyPath,
+    c: &IbmSpec,
+    g: &GridFluidPart,
+) -> Result<(), SceneError> {
+    use crate::grid::bed_coupling::BedIntegrator;
+    let k = c.bed_interval;
+    let key = p.key("bed_interval");
+    if !(1..=BED_INTERVAL_MAX).contains(&k) {
+        return Err(src.error(
+            &key,
+            format!("bed_interval = {k} steps"),
+            format!("use 1 to {BED_INTERVAL_MAX} fluid steps per force pass of the bed"),
+        ));
+    }
+    if k == 1 {
+        return Ok(());
+    }
+    if c.bed_integrator != BedIntegrator::Verlet {
+        return Err(src.error(
+            &key,
+            format!("bed_interval = {k}, but the RK3 bed takes a force pass in every sub-stage"),
+            "set bed_integrator = \"verlet\", or bed_interval = 1",
+        ));
+    }
+    let (Some(Part::Bed(b)), Some(nu)) = (s.part(&c.between[1]), grid_viscosity(g)) else {
+        return Ok(());
+    };
+    let Some(Material::Peri(m)) = s.material(&b.material) else {
+        return Ok(());
+    };
+    let horizon = b.horizon * b.spacing;
+    let pmb = crate::peri::Pmb::solid_3d_from_youngs(m.young, 1.0, horizon, m.density);
+    let bound =
+        crate::grid::bed_part::SAFETY * Bed::verlet_stable_dt_of(&spec(b, pmb), c.bed_damping);
+    let (step, speed) = fluid_step_at_bulk(g, nu);
+    if k as f64 * step > bound {
+        let most = ((bound / step).floor() as usize).max(1);
+        return Err(src.error(
+            &key,
+            format!(
+                "bed_interval = {k}: {k} fluid steps of {step:.3e} s (cfl {} at {FASTEST_OVER_BULK} × \
+                 the bulk velocity {speed} m/s) make {:.3e} s, above 0.9 × the bed's Verlet bound \
+                 2/ω_max ({bound:.3e} s): the bed would hold the fluid's step below its own",
+                g.cfl,
+                k as f64 * step
+            ),
+            format!("use bed_interval ≤ {most}"),
+        ));
+    }
+    Ok(())
+}
+
+/// ν of a grid fluid entry (None where it is invalid: reported at the part).
+fn grid_viscosity(g: &GridFluidPart) -> Option<f64> {
+    match (g.viscosity, &g.reynolds) {
+        (Some(nu), _) => Some(nu),
+        (None, Some(r)) => Some(r.velocity * r.length / r.value),
+        (None, None) => None,
+    }
+}
+
+/// The fluid's step by the CaNS rule ([`crate::grid::Fluid::stable_dt`]) where its fastest
+/// |u|/Δx + |v|/Δy + |w|/Δz is [`FASTEST_OVER_BULK`] U/Δx, U the largest of the flow rate,
+/// the Reynolds velocity and the walls' speeds (the viscous bound alone at U = 0); and U.
+fn fluid_step_at_bulk(g: &GridFluidPart, nu: f64) -> (f64, f64) {
+    let walls = g.z_walls.iter().chain(g.y_walls.iter().flatten());
+    let wall_speed = walls
+        .filter_map(|w| w.velocity.as_ref())
+        .map(|v| v.iter().map(|c| c * c).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    let speed = [
+        g.flow_rate.unwrap_or(0.0).abs(),
+        g.reynolds.as_ref().map_or(0.0, |r| r.velocity.abs()),
+        wall_speed,
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    let h: Vec<f64> = (0..3).map(|k| g.size[k] / g.cells[k] as f64).collect();
+    let smallest = h.iter().copied().fold(f64::INFINITY, f64::min);
+    let rate = FASTEST_OVER_BULK * speed / h[0];
+    let adv = if rate > 0.0 {
+        3f64.sqrt() / rate
+    } else {
+        f64::INFINITY
+    };
+    let diff = 1.65 / 12.0 * smallest * smallest / nu;
+    (g.cfl * adv.min(diff), speed)
 }
 
 pub fn probe(src: &Source, s: &Scene, p: &KeyPath, e: &ErosionProbe) -> Result<(), SceneError> {

@@ -300,6 +300,53 @@ fn bed_restart_continues_bit_for_bit() {
     );
 }
 
+/// The eroding bed by velocity Verlet with a force pass every 2 fluid steps
+/// (`bed_interval = 2`), damped (its accelerations read the velocity, so a restart that
+/// re-evaluated them would differ), stopped at a checkpoint in the middle of a cycle and at
+/// one at a cycle's end: each continued run equals the uninterrupted one bit for bit (the
+/// checkpoint keeps the cycle's place, the opening kick's planned length and the last force
+/// pass's accelerations).
+#[test]
+fn verlet_bed_restart_mid_cycle_continues_bit_for_bit() {
+    let set = [
+        "interaction[0].bed_integrator=\"verlet\"",
+        "interaction[0].bed_interval=2",
+        "interaction[0].bed_damping=5.0",
+    ];
+    let mut places = Vec::new();
+    for every in ["0.03", "0.0305"] {
+        let dir = common::tempdir();
+        let a_dir = dir.path().join("a");
+        let interval = format!("run.checkpoint_interval={every}");
+        let with: Vec<&str> = set.iter().copied().chain([interval.as_str()]).collect();
+        let mut a = common::build(&weak_bed(), &with, &a_dir);
+        a.run().expect("uninterrupted run");
+        let mut b = common::build(&weak_bed(), &set, &dir.path().join("b"));
+        b.restore(&a_dir.join("checkpoint.bin")).expect("restore");
+        let place = parts(&b).1.coupling.as_ref().unwrap().cycle.steps;
+        places.push(place);
+        let eroded_then = parts(&b).1.eroded();
+        b.run().expect("continued run");
+        assert_eq!(a.step_count(), b.step_count());
+        for (pa, pb) in a.parts.iter().zip(&b.parts) {
+            assert!(pa.save() == pb.save(), "part {} differs", pa.name());
+        }
+        let rows = |s: &Simulation| s.probe_series.as_ref().unwrap().rows().to_vec();
+        assert_eq!(rows(&a), rows(&b));
+        println!(
+            "restart at step {} of its cycle: {eroded_then} eroded then, {} at the end",
+            place,
+            parts(&b).1.eroded()
+        );
+    }
+    places.sort();
+    assert_eq!(
+        places,
+        [0, 1],
+        "one restart mid-cycle and one at a cycle's end"
+    );
+}
+
 fn bed_error(text: &str, overrides: &[&str]) -> rupture::scene::SceneError {
     let set: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     match rupture::scene::parse("bed.toml", text, &set) {
@@ -341,6 +388,15 @@ fn bad_bed_keys_are_located_errors() {
         (&["interaction[0].fluid_density=-1.0"], "fluid_density"),
         (&["interaction[0].bed_damping=-1.0"], "bed_damping"),
         (&["interaction[0].bed_load=\"implicit\""], "bed_load"),
+        (&["interaction[0].bed_interval=0"], "bed_interval = 0"),
+        (&["interaction[0].bed_interval=2"], "RK3 bed"),
+        (
+            &[
+                "interaction[0].bed_integrator=\"verlet\"",
+                "interaction[0].bed_interval=3",
+            ],
+            "use bed_interval ≤ 2",
+        ),
         (&["interaction[0].between=[\"bed\", \"fluid\"]"], "no fluid"),
         (&["interaction[0].kernel=\"peskin\""], "kernel"),
         (&["part[0].stretching=1.0"], "stretching"),

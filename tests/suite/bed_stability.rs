@@ -30,6 +30,8 @@ struct Case {
     damping: f64,
     load: BedLoad,
     integrator: BedIntegrator,
+    /// The Verlet bed's fluid steps per force pass.
+    interval: usize,
 }
 
 /// The erosion case's coarse cell (Δ = H/24, H = 2 m) and its fluid (ν = U_b H/4500), a box of
@@ -52,6 +54,7 @@ impl Case {
             damping: 0.0,
             load: BedLoad::Probe,
             integrator: BedIntegrator::Rk3,
+            interval: 1,
         }
     }
 }
@@ -122,6 +125,7 @@ fn run(c: Case) -> Growth {
     cp.hold_interior = c.hold;
     cp.load = c.load;
     cp.integrator = c.integrator;
+    cp.interval = c.interval;
     cp.set_interior(&bed);
     cp.measure_inside(&f, &bed);
     let steps = (c.end / c.dt).round() as usize;
@@ -305,6 +309,41 @@ fn verlet_bed_loses_energy_undamped() {
         late <= 0.5 * e0,
         "the undamped Verlet bed kept its energy: {late:.2e} J"
     );
+}
+
+/// The box with the Verlet bed's force pass every 4 fluid steps (`bed_interval = 4`), undamped:
+/// no energy is created between force passes either. At the step of the test above (the
+/// cycle K = 0.01 s, ω_max K = 0.055) and at the erosion case's ratio of steps (the fluid's
+/// step 1/5.4 of the bed's bound 2/ω_max there; Δt = 0.066 s, K = 0.27 s, ω_max K = 1.46,
+/// 0.74 of the bound), the envelope over t in [1, 2] s stays below half the starting energy
+/// (the bound of the tests above). At the larger step the fluid's viscous and forcing damping
+/// act over longer steps, so it is a check of stability, not of the same decay.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn verlet_bed_every_4_steps_loses_energy_undamped() {
+    for dt in [0.0025, 0.066] {
+        let g = run(Case {
+            dt,
+            end: 2.0,
+            load: BedLoad::Forcing,
+            integrator: BedIntegrator::Verlet,
+            interval: 4,
+            ..Case::seed()
+        });
+        let e0 = g.energy[0].1;
+        let late = g.largest_after(1.0);
+        println!(
+            "forcing load, Verlet bed every 4 steps, dt {dt}: KE(0) = {e0:.2e} J, largest over \
+             [1, 2] s {:.3} KE(0), envelope rate {:+.2} 1/s, 4 dt / Verlet bound {:.3}",
+            late / e0,
+            g.rate,
+            4.0 * dt / (g.bed_dt * 2.0 / 3f64.sqrt())
+        );
+        assert!(
+            late <= 0.5 * e0,
+            "the undamped Verlet bed kept its energy at dt {dt}: {late:.2e} J"
+        );
+    }
 }
 
 /// The sweep that separates the causes (minutes in release):

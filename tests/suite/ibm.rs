@@ -611,3 +611,82 @@ fn verlet_bed_settles_as_the_rk3_bed_under_couette_flow() {
     );
     assert!((on_bed - balance).abs() < 0.01 * balance.abs(), "momentum");
 }
+
+/// The same damped Couette bed, softer (E = 2e3 Pa, so that 4 of the fluid's steps fit in
+/// 0.9 × its Verlet bound 2/ω_max), by velocity Verlet with a bond-force pass every step and
+/// every 4 steps (`bed_interval = 4`), at the same step and for a whole number of cycles.
+/// Settled, both carry the same steady load:
+/// - the top layer's mean x displacement within ζ(K − Δt)/2 + 0.5 % (K = 4Δt). Within a
+///   cycle the load's kicks and the two half kicks of the bond forces make the velocity a
+///   sawtooth of amplitude ½K F/m about its mean, and the damping reads it at the force pass,
+///   at the sawtooth's top: the settled bond force is F(1 − ζK/2) rather than F(1 − ζΔt/2),
+///   a shift of at most ζ(K − Δt)/2 = 1.45 % (the top layer's share, the lower layer's load
+///   being smaller); the 0.5 % is the bound of the Verlet-against-RK3 test for the rest. An
+///   undamped bed has no such shift;
+/// - the forcing's force on the bed, averaged over the last cycle's steps (the sawtooth moves
+///   the markers, so the force of a single step swings about the mean), equals the walls'
+///   shear balance within 1 %: between force passes all the momentum the forcing takes still
+///   goes to the bed.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn verlet_bed_every_4_steps_settles_as_every_step_under_couette_flow() {
+    use rupture::grid::bed_coupling::{BedCoupling, BedIntegrator};
+    use rupture::peri::bed::{Bed, BedSpec};
+    use rupture::peri::{Pmb, Quadrature};
+    let nz = 16;
+    let dz = 1.0 / nz as f64;
+    let young = 2e3;
+    let k = 4;
+    let run = |interval: usize| {
+        let mut f = channel([8, 8, nz], 1.0, Wall::NoSlip([1.0, 0.0]), Forcing::None);
+        f.set_velocity(|_| [0.0; 3]);
+        let mut bed = Bed::new(BedSpec {
+            cells: [8, 8, 5],
+            spacing: dz,
+            origin: [0.0; 3],
+            horizon_ratio: 3.0,
+            fixed_layers: 3,
+            material: Pmb::solid_3d_from_youngs(young, 1.0, 3.0 * dz, 5.0).unbreakable(),
+            periodic: [true; 2],
+            quadrature: Quadrature::Full,
+        })
+        .unwrap();
+        bed.damping = 20.0;
+        let mut c = BedCoupling::new(&f, &bed, 3, 1.0).unwrap();
+        c.integrator = BedIntegrator::Verlet;
+        c.interval = interval;
+        let dt = f
+            .stable_dt()
+            .min(bed.stable_dt())
+            .min(0.9 * bed.verlet_stable_dt() / k as f64);
+        let gap = 1.0 - 5.0 * dz;
+        let steps = (2.0 * gap * gap / dt / k as f64).ceil() as usize * k;
+        let mut on_bed = 0.0;
+        for n in 0..steps {
+            c.step(&mut f, &mut bed, dt);
+            if n + k >= steps {
+                on_bed += c.ibm_force_on_bed()[0] / k as f64;
+            }
+        }
+        assert_eq!(c.cycle.steps, 0, "the run ends with a whole cycle");
+        let ws = f.wall_shear();
+        let area = f.mesh.length[0] * f.mesh.length[1];
+        let balance = -(ws[0] + ws[1]) * area;
+        let top: f64 = (4 * 64..5 * 64).map(|i| bed.u[i][0]).sum::<f64>() / 64.0;
+        let shift = bed.damping * (k - 1) as f64 * dt / 2.0;
+        (top, on_bed, balance, steps, shift)
+    };
+    let (top_1, _, _, steps, shift) = run(1);
+    let (top_k, on_bed, balance, _, _) = run(k);
+    println!(
+        "damped Couette bed, {steps} steps: top-layer displacement every step {top_1:.6e}, \
+         every {k} steps {top_k:.6e} ({:+.2e}; the damping's shift at most {shift:.2e}); force \
+         on the bed over the last cycle {on_bed:.5} vs wall balance {balance:.5}",
+        top_k / top_1 - 1.0
+    );
+    assert!(
+        top_1 > 0.0 && (top_k - top_1).abs() < (shift + 5e-3) * top_1,
+        "displacement"
+    );
+    assert!((on_bed - balance).abs() < 0.01 * balance.abs(), "momentum");
+}
