@@ -93,6 +93,10 @@ pub struct BedBenchReport {
     /// Per coupled step over all rounds: tendency, Poisson, correction, forcing, probes,
     /// bed, surface [s].
     pub phases: [f64; 7],
+    /// The forcing's parts per coupled step: stencils, interpolation, spreading, held
+    /// interior, ghosts, markers and the load's sums; and the load's kick within the bed
+    /// phase [s].
+    pub forcing_parts: [f64; 7],
     /// One surface detection over the whole bed [s].
     pub detect_global: f64,
     /// The detection near one eroded top particle [s] and the particles it re-detected.
@@ -175,6 +179,14 @@ impl fmt::Display for BedBenchReport {
              surface {:.4} s (sum {sum:.4} s; mean over all rounds)",
             p[0], p[1], p[2], p[3], p[4], p[5], p[6]
         )?;
+        let q = self.forcing_parts;
+        writeln!(
+            f,
+            "  forcing by part:       stencils {:.4} s, interpolation {:.4} s, spreading {:.4} s, \
+             held interior {:.4} s, ghosts {:.4} s, markers and the load's sums {:.4} s; the \
+             load's kick (in the bed phase) {:.4} s",
+            q[0], q[1], q[2], q[3], q[4], q[5], q[6]
+        )?;
         writeln!(
             f,
             "  surface detection, whole bed: {:.4} s; near one eroded particle: {:.2e} s ({} \
@@ -220,6 +232,7 @@ pub fn run(
     c.step(&mut coupled, &mut bed, dt);
     coupled.times = Default::default();
     c.times = Default::default();
+    c.ibm.times = Default::default();
     let broken0 = c.broken;
     let (mut fl, mut co) = (Vec::new(), Vec::new());
     for _ in 0..rounds {
@@ -266,6 +279,17 @@ pub fn run(
         ct.surface,
     ]
     .map(|d| d.as_secs_f64() / n);
+    let it = c.ibm.times;
+    let forcing_parts = [
+        it.stencils,
+        it.interpolation,
+        it.spreading,
+        it.holding,
+        it.ghosts,
+        ct.markers,
+        ct.kick,
+    ]
+    .map(|d| d.as_secs_f64() / n);
     Ok(BedBenchReport {
         cells,
         layers,
@@ -280,6 +304,7 @@ pub fn run(
         fluid: fl,
         coupled: co,
         phases,
+        forcing_parts,
         detect_global,
         detect_local,
         redetected,

@@ -110,6 +110,9 @@ pub struct BedCoupling {
     /// Per particle: Σ u_n ΔV over the fluid inside it after the last projection [m⁴/s]
     /// (None until measured on the current interior).
     pub inside: Option<Vec<[f64; 3]>>,
+    /// Per component and particle: the fluid's momentum inside it now (a buffer of
+    /// [`BedCoupling::kick`]).
+    now: [Vec<f64>; 3],
     /// The markers of the current sub-stage (positions and velocities at its start).
     stage_markers: Markers,
     /// The fluid's mesh and y periodicity, for rebuilding the held points.
@@ -130,6 +133,12 @@ pub struct CouplingTimes {
     pub solid: Duration,
     /// Erosion, surface detection and the held interior's rebuild after bonds broke.
     pub surface: Duration,
+    /// Within the forcing: the markers' positions and the load's per-particle sums, outside
+    /// [`Ibm::force_holding`] (whose parts are [`Ibm::times`]).
+    pub markers: Duration,
+    /// Within the bed's sub-stages: the load by the forcing, the fluid's momentum inside the
+    /// bed and the kick ([`BedLoad::Forcing`]).
+    pub kick: Duration,
 }
 
 /// The grid spacing a marker's face is thickened by: Δx on cubic cells, else (ΔxΔyΔz)^⅓.
@@ -168,6 +177,7 @@ impl BedCoupling {
             primed: false,
             gain: Default::default(),
             inside: None,
+            now: Default::default(),
             stage_markers: Markers::default(),
             mesh: fluid.mesh.clone(),
             y_periodic: bed_interior::y_periodic(fluid),
@@ -182,9 +192,11 @@ impl BedCoupling {
     /// correction's difference (the load by the forcing only).
     pub fn measure_inside(&mut self, fluid: &Fluid, bed: &Bed) {
         self.inside = (self.load == BedLoad::Forcing).then(|| {
-            let mut m = vec![[0.0; 3]; bed.len()];
-            self.interior.momentum_into(fluid, &mut m);
-            m
+            let now = &mut self.now;
+            self.interior.momentum(fluid, bed.len(), now);
+            (0..bed.len())
+                .map(|i| std::array::from_fn(|q| now[q][i]))
+                .collect()
         });
     }
 
@@ -275,6 +287,7 @@ impl BedCoupling {
                 g.resize(bed.len(), 0.0);
             }
         }
+        self.times.markers += t0.elapsed();
         if self.interior.is_empty() {
             self.ibm.force(fluid, &self.stage_markers, s, dt);
         } else {
@@ -288,6 +301,7 @@ impl BedCoupling {
                 .force_holding(fluid, &self.stage_markers, Some((&mut hold, planes)), s, dt);
         }
         if forcing {
+            let t = Instant::now();
             let cdt = (RK3[s].0 + RK3[s].1) * dt;
             let mk = &self.stage_markers;
             for ((&i, f), vol) in self.markers.iter().zip(&self.ibm.force).zip(&mk.volume) {
@@ -295,6 +309,7 @@ impl BedCoupling {
                     self.gain[q][i] += f[q] * cdt * vol;
                 }
             }
+            self.times.markers += t.elapsed();
         }
         self.times.forcing += t0.elapsed();
     }
@@ -391,20 +406,34 @@ impl BedCoupling {
     /// the momentum its markers and held points gave the fluid and the change of the fluid's
     /// momentum inside it since the last projection (the module's formula).
     fn kick(&mut self, fluid: &Fluid, bed: &mut Bed) {
-        let mut now = vec![[0.0; 3]; bed.len()];
-        self.interior.momentum_into(fluid, &mut now);
+        let t = Instant::now();
+        let n = bed.len();
+        let now = &mut self.now;
+        self.interior.momentum(fluid, n, now);
         let scale = self.fluid_density / (bed.spec.material.density * bed.spec.spacing.powi(3));
-        let before = self.inside.as_deref();
-        for i in bed.fixed()..bed.len() {
-            if bed.detached[i] {
-                continue;
-            }
-            let change = before.map_or([0.0; 3], |b| std::array::from_fn(|q| now[i][q] - b[i][q]));
-            for q in 0..3 {
-                bed.v[i][q] += scale * (change[q] - self.gain[q][i]);
-            }
-        }
-        self.inside = Some(now);
+        let (now, gain, fixed) = (&*now, &self.gain, bed.fixed());
+        let measured = self.inside.is_some();
+        let inside = self.inside.get_or_insert_with(|| vec![[0.0; 3]; n]);
+        let detached = &bed.detached;
+        inside
+            .par_iter_mut()
+            .zip(bed.v.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (before, v))| {
+                let now = [now[0][i], now[1][i], now[2][i]];
+                if i >= fixed && !detached[i] {
+                    let change = if measured {
+                        std::array::from_fn(|q| now[q] - before[q])
+                    } else {
+                        [0.0; 3]
+                    };
+                    for q in 0..3 {
+                        v[q] += scale * (change[q] - gain[q][i]);
+                    }
+                }
+                *before = now;
+            });
+        self.times.kick += t.elapsed();
     }
 
     /// One coupled RK3 step of size dt; returns the bonds broken in it.

@@ -143,33 +143,25 @@ impl Interior {
         self.points.iter().all(Vec::is_empty)
     }
 
-    /// Σ w u_n ΔV over the points inside each particle, held (w = 1) or measured, added into
-    /// `m` (indexed by particle) [m⁴/s].
-    /// The components run in parallel, each summed in its points' order.
-    pub fn momentum_into(&self, fluid: &Fluid, m: &mut [[f64; 3]]) {
+    /// Σ w u_n ΔV over the points inside each of the bed's `particles`, held (w = 1) or
+    /// measured, per component into `out[c]` (indexed by particle; its allocation kept)
+    /// [m⁴/s]. The components run in parallel, each summed in its points' order, the held
+    /// points first.
+    pub fn momentum(&self, fluid: &Fluid, particles: usize, out: &mut [Vec<f64>; 3]) {
         let mesh = &fluid.mesh;
         let cell = mesh.dx * mesh.dy * mesh.dzf[1];
         let fields = [&fluid.u, &fluid.v, &fluid.w];
-        let m_ref = &*m;
-        let sums: Vec<Vec<f64>> = (0..3)
-            .into_par_iter()
-            .map(|c| {
-                let f = fields[c];
-                let mut s: Vec<f64> = m_ref.iter().map(|x| x[c]).collect();
-                for &(n, p) in &self.points[c] {
-                    s[p] += f[n] * cell;
-                }
-                for &(n, p, w) in &self.measured[c] {
-                    s[p] += w * f[n] * cell;
-                }
-                s
-            })
-            .collect();
-        for (c, s) in sums.iter().enumerate() {
-            for (x, v) in m.iter_mut().zip(s) {
-                x[c] = *v;
+        out.par_iter_mut().enumerate().for_each(|(c, s)| {
+            let f = fields[c];
+            s.clear();
+            s.resize(particles, 0.0);
+            for &(n, p) in &self.points[c] {
+                s[p] += f[n] * cell;
             }
-        }
+            for &(n, p, w) in &self.measured[c] {
+                s[p] += w * f[n] * cell;
+            }
+        });
     }
 
     /// The held points of component c: (grid index, bed particle).

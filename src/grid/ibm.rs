@@ -19,6 +19,7 @@
 //! both interpolation and spreading (the two stay transposes of one another).
 
 use std::ops::Range;
+use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
@@ -94,29 +95,50 @@ struct Reach {
 /// the 27 products, which the passes read again and again): per axis, the three points'
 /// offsets into the field (i, s_y j, s_z k) and weights φ. A point on or beyond a wall has
 /// weight 0 along that axis (and offset 0, so that it still reads a point of the field).
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 struct Stencil {
     idx: [[usize; 3]; 3],
     w: [[f64; 3]; 3],
 }
 
 impl Stencil {
-    /// Calls f(grid index, weight) for the 27 points, z outermost, x innermost; the weight
-    /// is φ_x φ_y φ_z in that order.
+    /// Σ u_n φ_x φ_y φ_z over the 27 points of each component's stencil, z outermost, x
+    /// innermost, the weight formed as (φ_x φ_y) φ_z; the three components' sums are
+    /// interleaved so that their additions overlap, each in that order.
     #[inline]
-    fn for_each(&self, mut f: impl FnMut(usize, f64)) {
-        let [ix, iy, iz] = &self.idx;
-        let [wx, wy, wz] = &self.w;
+    fn interpolate3(fields: [&[f64]; 3], s: &[Stencil; 3]) -> [f64; 3] {
+        let mut sum = [0.0; 3];
+        for r in 0..3 {
+            for b in 0..3 {
+                for a in 0..3 {
+                    for c in 0..3 {
+                        let ([ix, iy, iz], [wx, wy, wz]) = (&s[c].idx, &s[c].w);
+                        sum[c] += fields[c][ix[a] + (iy[b] + iz[r])] * (wx[a] * wy[b] * wz[r]);
+                    }
+                }
+            }
+        }
+        sum
+    }
+
+    /// Adds g φ_x φ_y φ_z to the stencil's points of field f, in the order of
+    /// [`Stencil::interpolate3`].
+    #[inline]
+    fn spread(&self, g: f64, f: &mut [f64]) {
+        let ([ix, iy, iz], [wx, wy, wz]) = (&self.idx, &self.w);
         for r in 0..3 {
             for b in 0..3 {
                 let (row, wr) = (iy[b] + iz[r], wy[b]);
                 for a in 0..3 {
-                    f(ix[a] + row, wx[a] * wr * wz[r]);
+                    f[ix[a] + row] += g * (wx[a] * wr * wz[r]);
                 }
             }
         }
     }
 }
+
+/// One axis of a [`Stencil`]: offsets and weights of its three points.
+type Axis = ([usize; 3], [f64; 3]);
 
 /// The multi-direct forcing and what it measured in the last sub-stage.
 #[derive(Debug, Clone)]
@@ -138,11 +160,29 @@ pub struct Ibm {
     /// before the projection [m/s].
     pub slip_max: f64,
     pub slip_rms: f64,
+    /// Wall time of the forcing's parts since the last reset (`rupture bench --grid-bed`).
+    pub times: ForcingTimes,
+    /// The stencils and slips of the last sub-stage (buffers kept between sub-stages).
+    stencils: Vec<[Stencil; 3]>,
+    slip: Vec<[f64; 3]>,
 }
 
-/// Staggered offset of each component along each axis, in cells: a component sits on the
-/// faces normal to its own axis (offset 0) and at cell centres along the others (½).
-const OFFSET: [[f64; 3]; 3] = [[0.0, 0.5, 0.5], [0.5, 0.0, 0.5], [0.5, 0.5, 0.0]];
+/// Wall time of the parts of [`Ibm::force_holding`], summed over sub-stages.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ForcingTimes {
+    /// The markers' delta stencils and their reach.
+    pub stencils: Duration,
+    /// The interpolations of the fluid's velocity at the markers (the last one measures the
+    /// slip left).
+    pub interpolation: Duration,
+    /// The spreading of the forces to the grid.
+    pub spreading: Duration,
+    /// The directly held points (the bed's interior): the first set and the later ones
+    /// within the stencils' reach.
+    pub holding: Duration,
+    /// The ghosts over the changed planes.
+    pub ghosts: Duration,
+}
 
 impl Ibm {
     /// Checks that the mesh allows the delta (uniform z) and the marker count.
@@ -167,88 +207,114 @@ impl Ibm {
             held_step_force: [0.0; 3],
             slip_max: 0.0,
             slip_rms: 0.0,
+            times: ForcingTimes::default(),
+            stencils: Vec::new(),
+            slip: Vec::new(),
         })
     }
 
-    fn stencil(m: &Mesh, y_periodic: bool, c: usize, x: [f64; 3]) -> Stencil {
-        let [nx, ny, nz] = m.n;
-        let h = [m.dx, m.dy, m.dzf[1]];
-        let stride = [1, m.sy(), m.sz()];
-        let mut s = Stencil {
-            idx: [[0; 3]; 3],
-            w: [[0.0; 3]; 3],
+    /// One axis of a stencil: the three points' offsets (index times `stride`) and weights
+    /// about `xh`, the coordinate in spacings, for a component at `offset` cells along the
+    /// axis; along an n-periodic axis the indices wrap, else only the points 1..=top count.
+    fn axis(xh: f64, offset: f64, n: usize, wrap: bool, top: usize, stride: usize) -> Axis {
+        // Index coordinate: point i of the component sits at (i − offset) h.
+        let xi = xh + offset;
+        let base = xi.round() as i64 - 1;
+        let first = if wrap {
+            (base - 1).rem_euclid(n as i64) as usize
+        } else {
+            0
         };
-        for q in 0..3 {
-            // Index coordinate: point i of this component sits at (i − offset) h.
-            let xi = x[q] / h[q] + OFFSET[c][q];
-            let base = xi.round() as i64 - 1;
-            for p in 0..3 {
-                let i = base + p as i64;
-                let n = [nx, ny, nz][q] as i64;
-                let idx = match q {
-                    0 => Some((i - 1).rem_euclid(n) + 1),
-                    1 if y_periodic => Some((i - 1).rem_euclid(n) + 1),
-                    // A wall-normal component's unknowns are 1..n−1, the others' 1..n.
-                    _ => {
-                        let top = if c == q { n - 1 } else { n };
-                        (1..=top).contains(&i).then_some(i)
-                    }
-                };
-                if let Some(idx) = idx {
-                    s.idx[q][p] = idx as usize * stride[q];
-                    s.w[q][p] = roma(i as f64 - xi);
-                }
+        let (mut idx, mut w) = ([0; 3], [0.0; 3]);
+        for p in 0..3 {
+            let i = base + p as i64;
+            let k = if wrap {
+                // (i − 1) mod n + 1, one division per axis.
+                let v = first + p;
+                Some(if v >= n { v % n } else { v } + 1)
+            } else {
+                (1..=top as i64).contains(&i).then_some(i as usize)
+            };
+            if let Some(k) = k {
+                idx[p] = k * stride;
+                w[p] = roma(i as f64 - xi);
             }
         }
-        s
+        (idx, w)
     }
 
-    fn stencils(m: &Mesh, y_periodic: bool, markers: &Markers) -> Vec<[Stencil; 3]> {
+    /// The three components' stencils at x. Along each axis the component on the faces
+    /// normal to it sits at offset 0 (a wall-normal component's unknowns are 1..n−1) and the
+    /// other two at cell centres, offset ½ (unknowns 1..n), so those two share that axis.
+    fn stencil3(m: &Mesh, y_periodic: bool, x: [f64; 3]) -> [Stencil; 3] {
+        let n = m.n;
+        let h = [m.dx, m.dy, m.dzf[1]];
+        let stride = [1, m.sy(), m.sz()];
+        let wrap = [true, y_periodic, false];
+        let ax: [[Axis; 2]; 3] = std::array::from_fn(|q| {
+            let xh = x[q] / h[q];
+            let on = |offset, top| Self::axis(xh, offset, n[q], wrap[q], top, stride[q]);
+            [on(0.0, n[q] - 1), on(0.5, n[q])]
+        });
+        std::array::from_fn(|c| {
+            let pick = |q: usize| ax[q][usize::from(c != q)];
+            Stencil {
+                idx: [pick(0).0, pick(1).0, pick(2).0],
+                w: [pick(0).1, pick(1).1, pick(2).1],
+            }
+        })
+    }
+
+    /// The markers' stencils into `st` (its allocation kept from one sub-stage to the next).
+    fn stencils_into(m: &Mesh, y_periodic: bool, markers: &Markers, st: &mut Vec<[Stencil; 3]>) {
         markers
             .x
             .par_iter()
-            .map(|x| std::array::from_fn(|c| Self::stencil(m, y_periodic, c, *x)))
-            .collect()
+            .map(|x| Self::stencil3(m, y_periodic, *x))
+            .collect_into_vec(st);
     }
 
     /// The grid indices and z planes the stencils read and write, per component (the planes
     /// of each index range's ends: a superset of the planes touched).
     fn reach(m: &Mesh, st: &[[Stencil; 3]]) -> Reach {
         let sz = m.sz();
-        let index: [Range<usize>; 3] = std::array::from_fn(|c| {
-            let (lo, hi) = st
-                .par_iter()
-                .map(|s| {
-                    let [ix, iy, iz] = &s[c].idx;
-                    let lo = ix.iter().min().unwrap() + iy.iter().min().unwrap();
-                    let hi = ix.iter().max().unwrap() + iy.iter().max().unwrap();
-                    (
-                        lo + iz.iter().min().unwrap(),
-                        hi + iz.iter().max().unwrap() + 1,
-                    )
-                })
-                .reduce(|| (usize::MAX, 0), |a, b| (a.0.min(b.0), a.1.max(b.1)));
-            lo.min(hi)..hi
-        });
+        let none = [(usize::MAX, 0); 3];
+        let join = |a: [(usize, usize); 3], b: [(usize, usize); 3]| {
+            std::array::from_fn(|c| (a[c].0.min(b[c].0), a[c].1.max(b[c].1)))
+        };
+        let ends = st
+            .par_iter()
+            .fold(
+                || none,
+                |acc, s| {
+                    let one = std::array::from_fn(|c| {
+                        let [ix, iy, iz] = &s[c].idx;
+                        let lo = ix.iter().min().unwrap() + iy.iter().min().unwrap();
+                        let hi = ix.iter().max().unwrap() + iy.iter().max().unwrap();
+                        (
+                            lo + iz.iter().min().unwrap(),
+                            hi + iz.iter().max().unwrap() + 1,
+                        )
+                    });
+                    join(acc, one)
+                },
+            )
+            .reduce(|| none, join);
+        let index: [Range<usize>; 3] = ends.map(|(lo, hi)| lo.min(hi)..hi);
         let planes = index
             .clone()
             .map(|r| r.start / sz..r.end.div_ceil(sz).max(r.start / sz));
         Reach { index, planes }
     }
 
-    fn interpolate(field: &[f64], s: &Stencil) -> f64 {
-        let mut sum = 0.0;
-        s.for_each(|i, w| sum += field[i] * w);
-        sum
-    }
-
     /// Fluid velocity at each marker, interpolated with the delta.
     pub fn velocity_at(fluid: &Fluid, markers: &Markers) -> Vec<[f64; 3]> {
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
-        let st = Self::stencils(&fluid.mesh, y_periodic, markers);
-        let fields = [&fluid.u, &fluid.v, &fluid.w];
+        let mut st = Vec::new();
+        Self::stencils_into(&fluid.mesh, y_periodic, markers, &mut st);
+        let fields = [&fluid.u[..], &fluid.v, &fluid.w];
         st.par_iter()
-            .map(|s| std::array::from_fn(|c| Self::interpolate(fields[c], &s[c])))
+            .map(|s| Stencil::interpolate3(fields, s))
             .collect()
     }
 
@@ -258,14 +324,18 @@ impl Ibm {
     pub fn spread(fluid: &mut Fluid, markers: &Markers, d: &[[f64; 3]]) {
         let m = &fluid.mesh;
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
-        let st = Self::stencils(m, y_periodic, markers);
+        let mut st = Vec::new();
+        Self::stencils_into(m, y_periodic, markers, &mut st);
         let cell = m.dx * m.dy * m.dzf[1];
         Self::spread_into(fluid, &st, d, &markers.volume, cell);
         fluid.apply_bc();
     }
 
     /// Spreading marker by marker in a fixed order (deterministic; markers are few next to
-    /// the cells), the three components in parallel.
+    /// the cells), the three components in parallel. (Cutting each component's rows into
+    /// slabs, each taking its points from every marker in the markers' order, gives the same
+    /// bits on more jobs, but every slab reads every marker's stencil: on the 144 × 72 × 54
+    /// bench two slabs per component took 1.5–1.9 × as long, four 2–4 ×.)
     fn spread_into(
         fluid: &mut Fluid,
         st: &[[Stencil; 3]],
@@ -276,8 +346,7 @@ impl Ibm {
         let mut fields = [&mut fluid.u, &mut fluid.v, &mut fluid.w];
         fields.par_iter_mut().enumerate().for_each(|(c, f)| {
             for ((s, d), vol) in st.iter().zip(d).zip(volume) {
-                let g = d[c] * vol / cell;
-                s[c].for_each(|i, w| f[i] += g * w);
+                s[c].spread(d[c] * vol / cell, f);
             }
         });
     }
@@ -304,43 +373,60 @@ impl Ibm {
         s: usize,
         dt: f64,
     ) {
+        let t = Instant::now();
         let m = &fluid.mesh;
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
-        let st = Self::stencils(m, y_periodic, markers);
+        let mut st = std::mem::take(&mut self.stencils);
+        Self::stencils_into(m, y_periodic, markers, &mut st);
         let reach = Self::reach(m, &st);
         let cdt = (RK3[s].0 + RK3[s].1) * dt;
         let cell = m.dx * m.dy * m.dzf[1];
-        self.force = vec![[0.0; 3]; markers.len()];
-        let mut slip = vec![[0.0; 3]; markers.len()];
+        self.force.clear();
+        self.force.resize(markers.len(), [0.0; 3]);
+        let mut slip = std::mem::take(&mut self.slip);
+        slip.clear();
+        slip.resize(markers.len(), [0.0; 3]);
         self.held_force = [0.0; 3];
+        self.times.stencils += t.elapsed();
         for pass in 0..=self.iterations {
             if let Some((hold, _)) = hold.as_mut() {
+                let t = Instant::now();
                 let held = hold(fluid, (pass > 0).then_some(&reach.index));
                 for (f, d) in self.held_force.iter_mut().zip(held) {
                     *f += d / cdt;
                 }
+                self.times.holding += t.elapsed();
             }
-            {
-                let fields = [&fluid.u, &fluid.v, &fluid.w];
-                slip.par_iter_mut()
-                    .zip(&st)
-                    .zip(&markers.v)
-                    .for_each(|((d, s), v)| {
+            let t = Instant::now();
+            let fields = [&fluid.u[..], &fluid.v, &fluid.w];
+            // The force of the previous pass, F_l += (V_l − U_l)/(c_s Δt), taken before its
+            // slip is overwritten.
+            let spread_before = pass > 0;
+            slip.par_iter_mut()
+                .zip(&mut self.force)
+                .zip(&st)
+                .zip(&markers.v)
+                .for_each(|(((d, f), s), v)| {
+                    if spread_before {
                         for c in 0..3 {
-                            d[c] = v[c] - Self::interpolate(fields[c], &s[c]);
+                            f[c] += d[c] / cdt;
                         }
-                    });
-            }
+                    }
+                    let u = Stencil::interpolate3(fields, s);
+                    for c in 0..3 {
+                        d[c] = v[c] - u[c];
+                    }
+                });
+            self.times.interpolation += t.elapsed();
             if pass == self.iterations {
                 break; // the last interpolation only measures the slip left
             }
+            let t = Instant::now();
             Self::spread_into(fluid, &st, &slip, &markers.volume, cell);
-            for (f, d) in self.force.iter_mut().zip(&slip) {
-                for c in 0..3 {
-                    f[c] += d[c] / cdt;
-                }
-            }
+            self.times.spreading += t.elapsed();
         }
+        self.stencils = st;
+        let t = Instant::now();
         let changed: [Range<usize>; 3] = std::array::from_fn(|c| {
             let (r, h) = (&reach.planes[c], hold.as_ref().map(|h| &h.1[c]));
             match h {
@@ -349,6 +435,7 @@ impl Ibm {
             }
         });
         fluid.apply_bc_planes(&changed);
+        self.times.ghosts += t.elapsed();
         if s == 0 || self.step_force.len() != markers.len() {
             self.step_force = vec![[0.0; 3]; markers.len()];
         }
@@ -368,5 +455,6 @@ impl Ibm {
         let mag = |d: &[f64; 3]| dot(*d, *d).sqrt();
         self.slip_max = slip.iter().map(mag).fold(0.0, f64::max);
         self.slip_rms = (slip.iter().map(|d| mag(d).powi(2)).sum::<f64>() / n).sqrt();
+        self.slip = slip;
     }
 }

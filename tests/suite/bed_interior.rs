@@ -2,9 +2,12 @@
 //! channel with its flow rate held over the whole box, bed included, over an intact bed.
 
 use super::common;
+use rupture::grid::bed_bench;
+use rupture::grid::bed_coupling::BedCoupling;
 use rupture::grid::bed_interior::Interior;
 use rupture::grid::bed_part::BedPart;
 use rupture::grid::part::GridPart;
+use rupture::peri::bed::Bed;
 use rupture::sim::Simulation;
 
 /// A channel of 8 × 8 × 16 cells of Δ = 1/16 m (ν = 1 m²/s, ρ_f = 1 kg/m³), periodic in x and
@@ -343,22 +346,16 @@ fn held_bed_interior_stops_the_flow_through_the_bed() {
     assert!(!h.wall_law_y.is_empty() && h.wall_law_y.iter().all(|&y| y > 0.0));
 }
 
-/// The forcing sets the held interior in full before its first pass only, then just the held
-/// points within the markers' stencils, and sets the ghosts once, over the planes that
-/// changed: bit for bit what setting every held point before every pass and then every ghost
-/// gives (the erosion channel of `rupture bench --grid-bed` on 24 × 12 × 16 cells over 5 bed
-/// layers, after 3 coupled steps, so the bed is deformed and moving).
-#[test]
-#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
-fn restricted_holding_is_bit_identical_to_holding_everything() {
-    use rupture::grid::Fluid;
-    use rupture::grid::bed_bench;
-    use rupture::grid::bed_coupling::BedCoupling;
-    use std::ops::Range;
-    let (cells, layers) = ([24, 12, 16], 5);
+/// The erosion channel of `rupture bench --grid-bed` on 24 × 12 × 16 cells over 5 bed layers.
+const BENCH: ([usize; 3], usize) = ([24, 12, 16], 5);
+
+/// [`BENCH`] after 3 coupled steps, so that the bed is deformed and moving, and the
+/// predicted velocity of the next step's second sub-stage: the bed, the fluid, the coupling
+/// and the step.
+fn deformed_bench_bed() -> (Bed, rupture::grid::Fluid, BedCoupling, f64) {
+    let (cells, layers) = BENCH;
     let mut bed = bed_bench::bed(cells, layers).unwrap();
     let mut a = bed_bench::fluid(cells, layers);
-    let mut b = bed_bench::fluid(cells, layers);
     let mut c = BedCoupling::new(&a, &bed, 3, 1.0).unwrap();
     c.retraction = 0.3 * a.mesh.dx;
     let dt = a.stable_dt().min(0.9 * bed.stable_dt());
@@ -368,6 +365,20 @@ fn restricted_holding_is_bit_identical_to_holding_everything() {
     let moving = (bed.fixed()..bed.len()).any(|i| bed.v[i][0] != 0.0);
     assert!(moving && !c.interior.is_empty());
     a.predict_stage(1, dt);
+    (bed, a, c, dt)
+}
+
+/// The forcing sets the held interior in full before its first pass only, then just the held
+/// points within the markers' stencils, and sets the ghosts once, over the planes that
+/// changed: bit for bit what setting every held point before every pass and then every ghost
+/// gives (on [`BENCH`], the bed deformed and moving).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn restricted_holding_is_bit_identical_to_holding_everything() {
+    use rupture::grid::Fluid;
+    use std::ops::Range;
+    let (bed, mut a, c, dt) = deformed_bench_bed();
+    let mut b = bed_bench::fluid(BENCH.0, BENCH.1);
     b.set_state(a.state()).unwrap();
     let markers = c.marker_set(&bed);
     let planes = c.interior.planes(&a.mesh);
@@ -405,4 +416,48 @@ fn restricted_holding_is_bit_identical_to_holding_everything() {
     assert_eq!(flat(&ia.force), flat(&ib.force), "marker forces");
     assert_eq!(bits(&ia.held_force), bits(&ib.held_force), "held force");
     assert_eq!(ia.slip_max.to_bits(), ib.slip_max.to_bits());
+}
+
+/// The forcing with the held interior (interpolations over the markers, spreading and
+/// holding over the components, in parallel) gives the same bits on 1, 2 and 5 threads:
+/// velocity, the per-particle gain, the markers' and held forces, the slip (on [`BENCH`], the
+/// bed deformed and moving).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn forcing_does_not_depend_on_the_thread_count() {
+    use rupture::grid::Fluid;
+    use std::ops::Range;
+    let (bed, a, c, dt) = deformed_bench_bed();
+    let markers = c.marker_set(&bed);
+    let planes = c.interior.planes(&a.mesh);
+    let interior = &c.interior;
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut f = bed_bench::fluid(BENCH.0, BENCH.1);
+            f.set_state(a.state()).unwrap();
+            let mut ibm = c.ibm.clone();
+            let mut gain: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; bed.len()]);
+            let mut hold = |f: &mut Fluid, within: Option<&[Range<usize>; 3]>| {
+                interior.hold(f, &bed, Some(&mut gain), within)
+            };
+            ibm.force_holding(&mut f, &markers, Some((&mut hold, planes.clone())), 1, dt);
+            let mut out: Vec<Vec<u64>> = [&f.u, &f.v, &f.w].map(|x| bits(x)).to_vec();
+            out.extend(gain.iter().map(|g| bits(g)));
+            out.push(bits(
+                &ibm.force.iter().flatten().copied().collect::<Vec<_>>(),
+            ));
+            out.push(bits(&ibm.held_force));
+            out.push(bits(&[ibm.slip_max, ibm.slip_rms]));
+            out
+        })
+    };
+    let one = run(1);
+    for threads in [2, 5] {
+        assert!(run(threads) == one, "{threads} threads differ from one");
+    }
 }

@@ -42,6 +42,135 @@ fn roma_kernel_moments() {
     assert_eq!(roma(-2.0), 0.0);
 }
 
+/// The delta stencil of component c at x written out directly (Roma et al.'s kernel, the
+/// component's staggered offsets, x and a periodic y wrapped, points on or beyond a wall left
+/// out with weight 0 at index 0 along that axis): the 27 (grid index, (φ_x φ_y) φ_z), z
+/// outermost, x innermost, the order the forcing's sums keep.
+fn direct_stencil(f: &Fluid, c: usize, x: [f64; 3]) -> Vec<(usize, f64)> {
+    let m = &f.mesh;
+    let h = [m.dx, m.dy, m.dzf[1]];
+    let stride = [1, m.sy(), m.sz()];
+    let wrap = [true, f.cfg.boundaries.y == YBoundary::Periodic, false];
+    let axis = |q: usize| -> Vec<(usize, f64)> {
+        let xi = x[q] / h[q] + if c == q { 0.0 } else { 0.5 };
+        let n = m.n[q] as i64;
+        let top = if c == q { n - 1 } else { n };
+        (0..3)
+            .map(|p| {
+                let i = xi.round() as i64 - 1 + p;
+                if wrap[q] {
+                    let k = (i - 1).rem_euclid(n) + 1;
+                    (k as usize * stride[q], roma(i as f64 - xi))
+                } else if (1..=top).contains(&i) {
+                    (i as usize * stride[q], roma(i as f64 - xi))
+                } else {
+                    (0, 0.0)
+                }
+            })
+            .collect()
+    };
+    let (ax, ay, az) = (axis(0), axis(1), axis(2));
+    let mut pts = Vec::new();
+    for &(kz, wz) in &az {
+        for &(ky, wy) in &ay {
+            for &(kx, wx) in &ax {
+                pts.push((kx + (ky + kz), wx * wy * wz));
+            }
+        }
+    }
+    pts
+}
+
+/// The forcing's interpolation and spreading (separable stencils, two components sharing
+/// each axis, the three components' sums interleaved) equal the direct sums over the
+/// stencils above, point by point in the markers' order, to the bit, on 1 and 3 threads,
+/// with walls along z and y periodic or walled, markers near the walls and outside the
+/// periodic box.
+#[test]
+fn interpolation_and_spreading_are_the_direct_sums_to_the_bit() {
+    let noise = |n: u64| rupture::grid::part::hash_noise(n);
+    for y in [YBoundary::Periodic, YBoundary::Walls([NO_SLIP; 2])] {
+        let make = || {
+            let mut f = Fluid::new(Config {
+                cells: [7, 6, 9],
+                length: [7.0 / 9.0, 6.0 / 9.0, 1.0],
+                stretching: 0.0,
+                nu: 1.0,
+                boundaries: Boundaries { y, z: [NO_SLIP; 2] },
+                forcing: Forcing::None,
+                cfl: 0.9,
+            });
+            f.set_velocity(|p| [(3.0 * p[2]).sin() + p[0], p[1] * p[2], (2.0 * p[0]).cos()]);
+            f
+        };
+        let f = make();
+        let m = f.mesh.clone();
+        let n = 40u64;
+        let mk = Markers {
+            x: (0..n)
+                .map(|l| {
+                    [
+                        (noise(3 * l) * 0.7 + 0.5) * m.length[0],
+                        (noise(3 * l + 1) * 0.6 + 0.5) * m.length[1],
+                        (noise(3 * l + 2) * 0.55 + 0.5) * m.length[2],
+                    ]
+                })
+                .collect(),
+            v: vec![[0.0; 3]; n as usize],
+            volume: (0..n).map(|l| 1e-3 * (2.0 + noise(100 + l))).collect(),
+        };
+        let d: Vec<[f64; 3]> = (0..n)
+            .map(|l| std::array::from_fn(|c| noise(200 + 3 * l + c as u64)))
+            .collect();
+        let cell = m.dx * m.dy * m.dzf[1];
+        let st: Vec<[Vec<(usize, f64)>; 3]> =
+            mk.x.iter()
+                .map(|x| std::array::from_fn(|c| direct_stencil(&f, c, *x)))
+                .collect();
+        let fields = [&f.u, &f.v, &f.w];
+        let at: Vec<[f64; 3]> = st
+            .iter()
+            .map(|s| {
+                std::array::from_fn(|c| {
+                    let mut sum = 0.0;
+                    for &(i, w) in &s[c] {
+                        sum += fields[c][i] * w;
+                    }
+                    sum
+                })
+            })
+            .collect();
+        let mut spread = make();
+        for (l, s) in st.iter().enumerate() {
+            let fs = [&mut spread.u, &mut spread.v, &mut spread.w];
+            for (c, fc) in fs.into_iter().enumerate() {
+                let g = d[l][c] * mk.volume[l] / cell;
+                for &(i, w) in &s[c] {
+                    fc[i] += g * w;
+                }
+            }
+        }
+        spread.apply_bc();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (got, g) = pool.install(|| {
+                let mut g = make();
+                Ibm::spread(&mut g, &mk, &d);
+                (Ibm::velocity_at(&f, &mk), g)
+            });
+            let flat = |v: &[[f64; 3]]| bits(&v.iter().flatten().copied().collect::<Vec<_>>());
+            assert_eq!(flat(&got), flat(&at), "interpolation, {threads} threads");
+            for (a, b) in [(&g.u, &spread.u), (&g.v, &spread.v), (&g.w, &spread.w)] {
+                assert_eq!(bits(a), bits(b), "spreading, {threads} threads");
+            }
+        }
+    }
+}
+
 /// Spreading is the transpose of interpolation: Σ_n Δu_n u_n ΔV_cell = Σ_l d_l · U(X_l) ΔV_l
 /// for any field u and marker increments d (each component on its own staggered points,
 /// stencils wrapped across x and y and cut at the walls), to round-off (1e-12 relative).
