@@ -475,6 +475,11 @@ impl<const D: usize, K: Kernel> System<D, K> {
         let h = k.h();
         let delta_h = self.params.delta.unwrap_or(0.0) * h;
         let props = &self.props;
+        // δ h c0 per liquid: the diffusion's coefficient is the liquid's reference sound speed,
+        // the same for both particles of a pair (the term acts within one liquid), so the sum
+        // is antisymmetric and conserves mass where Tait's c_i differ (docs/sph.md, "The
+        // density diffusion's sound speed").
+        let delta_h_c0: Vec<f64> = props.iter().map(|p| delta_h * p.eos.c0()).collect();
         let nu: Vec<T> = props.iter().map(|p| T::of(p.nu)).collect();
         let hydro: Vec<[T; D]> = props.iter().map(|p| p.hydro.map(T::of)).collect();
         let l = &self.liquid;
@@ -513,7 +518,7 @@ impl<const D: usize, K: Kernel> System<D, K> {
                 }
                 *di = l.rhop[i] * sums.cont;
                 if DIFFUSION {
-                    *di += delta_h * l.c[i] * sums.diff;
+                    *di += delta_h_c0[l.fluid[i] as usize] * sums.diff;
                 }
             });
         self.liquid.a = a;

@@ -15,6 +15,7 @@ mod dem;
 mod dem_ellipse;
 mod dem_fracture;
 mod dem_pack;
+mod density_diffusion;
 mod docs;
 mod driver;
 mod elastic_walls;
