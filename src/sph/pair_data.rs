@@ -13,7 +13,9 @@ pub struct LiquidNeighbour<const D: usize, T: PairReal = f64> {
     /// ρ − ρ_ref.
     pub rho: T,
     pub mass: T,
-    /// p / ρ².
+    /// p / max(ρ, ρ_floor)²: below the floor's density the pressure is the floor's and so is
+    /// the density it is divided by, bounded by the liquid's at the floor whatever the spray
+    /// does (docs/sph.md, "Cavitated particles' volumes").
     pub p_rho2: T,
     pub c: T,
     /// m / max(ρ, ρ_floor): a cavitated particle counts with its volume at the cavitation
@@ -32,13 +34,14 @@ impl<const D: usize, T: PairReal> LiquidNeighbour<D, T> {
         c: f64,
         rho_floor: f64,
     ) -> Self {
+        let rho_v = rho.max(rho_floor);
         LiquidNeighbour {
             v: v.map(T::of),
             rho: T::of(rho - rho_ref),
             mass: T::of(mass),
-            p_rho2: T::of(p / (rho * rho)),
+            p_rho2: T::of(p / (rho_v * rho_v)),
             c: T::of(c),
-            vol: T::of(mass / rho.max(rho_floor)),
+            vol: T::of(mass / rho_v),
             _align: [],
         }
     }

@@ -243,15 +243,7 @@ impl<const D: usize, K: Kernel> System<D, K> {
                 *c = eos.sound_speed(rho);
             });
         let rho_ref = self.rho_ref();
-        // Below the floor's density a particle counts with its volume at that density.
-        let floor: Vec<f64> = props
-            .iter()
-            .map(|pr| {
-                self.params
-                    .p_min
-                    .map_or(0.0, |p| pr.eos.density(p).max(0.0))
-            })
-            .collect();
+        let floor = self.floor_densities();
         match self.pair_precision {
             PairPrecision::F64 => {
                 liquid_records(&self.liquid, rho_ref, &floor, &mut self.nb.liquid)
@@ -260,6 +252,16 @@ impl<const D: usize, K: Kernel> System<D, K> {
                 liquid_records(&self.liquid, rho_ref, &floor, &mut self.nb32.liquid)
             }
         }
+    }
+
+    /// Per liquid, the density of the cavitation floor (0 without one): below it a particle
+    /// counts with its volume, and its p/ρ², at that density.
+    fn floor_densities(&self) -> Vec<f64> {
+        let p_min = self.params.p_min;
+        self.props
+            .iter()
+            .map(|pr| p_min.map_or(0.0, |p| pr.eos.density(p).max(0.0)))
+            .collect()
     }
 
     /// The density the f32 records store ρ − ρ_ref from: the first liquid's ρ0 (0 in f64,
@@ -534,6 +536,7 @@ impl<const D: usize, K: Kernel> System<D, K> {
         let eps = 0.01 * h * h;
         let (alpha, beta) = (self.params.alpha, self.params.beta);
         let vw_vol = self.params.wall_volume;
+        let floor = self.floor_densities();
         let grid = &self.grid;
         let l = &self.liquid;
         let w = &self.wall;
@@ -568,7 +571,9 @@ impl<const D: usize, K: Kernel> System<D, K> {
                                     for q in 0..D {
                                         vdr += (l.vp[i][q] - w.vv[j][q]) * d[q];
                                     }
-                                    let mut pij = l.p[i] / (rhoi * rhoi) + pw;
+                                    // p/ρ² as the pair loop's record has it.
+                                    let rv = rhoi.max(floor[l.fluid[i] as usize]);
+                                    let mut pij = l.p[i] / (rv * rv) + pw;
                                     if vdr < 0.0 {
                                         let mu = h * vdr / (r2 + eps);
                                         pij += (-alpha * l.c[i] * mu + beta * mu * mu)

@@ -530,3 +530,108 @@ vtk = false
     assert!(interior.len() >= 27);
     assert!(lo > 0.97 && hi < 1.03, "{lo}..{hi}");
 }
+
+/// A negative `cavitation_pressure` (a liquid that holds tension down to −1 MPa): a cavitated
+/// particle keeps the floor's pressure, and its p/ρ² in the momentum equation is taken at the
+/// floor's density, as its volume is (docs/sph.md, "Cavitated particles' volumes"). A spray
+/// far below the floor (densities 15 and 30 kg/m³ alternating on water's 2 mm lattice, at rest)
+/// then pulls on its neighbours exactly as the liquid just below the floor does: every
+/// acceleration is the same to the bit, and so is the step (5.12e5 m/s² at the block's
+/// corners). With its own density in p/ρ² the spray pulled with (ρ_floor/ρ)² = 1100–4400
+/// times the liquid's tension: 1.83e9 m/s² (a direct sum over the same lattice, which gives
+/// the liquid's 5.12e5 to four digits), 550 m/s gained in one step, the continuity's failure
+/// of the floor at 0 Pa again.
+#[test]
+fn a_cavitated_spray_pulls_as_the_liquid_at_a_negative_floor() {
+    use rupture::sph::kernel::WendlandC2;
+    use rupture::sph::system::System;
+    const BLOCK: &str = r#"
+[run]
+dimension = 3
+end_time = 1.0
+cfl = 0.25
+output_interval = 1.0
+domain = { min = [-0.05, -0.05, -0.05], max = [0.07, 0.07, 0.07] }
+
+[sph]
+spacing = 2.0e-3
+kernel = "wendland_c2"
+smoothing_ratio = 1.3
+alpha = 0.1
+cavitation_pressure = -1.0e6
+
+[[material]]
+name = "water"
+kind = "liquid"
+density = 1000.0
+sound_speed = 1450.0
+
+[[part]]
+name = "block"
+kind = "sph"
+material = "water"
+region.box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }
+
+[output]
+vtk = false
+"#;
+    fn block(sim: &mut rupture::sim::Simulation) -> &mut System<3, WendlandC2> {
+        sim.parts[0]
+            .as_any_mut()
+            .and_then(|a| a.downcast_mut::<System<3, WendlandC2>>())
+            .unwrap()
+    }
+    let (p_min, rho0, c0, dx) = (-1.0e6, 1000.0, 1450.0, 2.0e-3);
+    let rho_floor = rho0 + p_min / (c0 * c0);
+    // Accelerations (by particle id), the step and the least pressure of the block at rest
+    // with densities `rho(x)`.
+    let at_rest = |rho: &dyn Fn(&[f64; 3]) -> f64| {
+        let out = common::tempdir();
+        let mut sim = common::build(BLOCK, &[], out.path());
+        {
+            let l = &mut block(&mut sim).liquid;
+            for i in 0..l.len() {
+                let r = rho(&l.x[i]);
+                l.rho[i] = r;
+                l.rhop[i] = r;
+            }
+        }
+        sim.initialise().unwrap();
+        let dt = sim.dt();
+        let l = &block(&mut sim).liquid;
+        let mut a = vec![[0.0; 3]; l.len()];
+        for (i, &id) in l.id.iter().enumerate() {
+            a[id as usize] = l.a[i];
+        }
+        let p = l.p.iter().fold(f64::INFINITY, |m, &p| m.min(p));
+        (a, dt, p)
+    };
+    let norm = |a: &[[f64; 3]]| {
+        a.iter()
+            .map(|a| a.iter().map(|x| x * x).sum::<f64>().sqrt())
+            .fold(0.0, f64::max)
+    };
+    // The liquid just below the floor: the floor's pressure, its own density within 1e-12.
+    let (a_liquid, dt_liquid, p_liquid) = at_rest(&|_| rho_floor * (1.0 - 1e-12));
+    let spray = |x: &[f64; 3]| {
+        let parity: i64 = x.iter().map(|x| (x / dx).floor() as i64).sum();
+        if parity % 2 == 0 { 15.0 } else { 30.0 }
+    };
+    let (a_spray, dt_spray, p_spray) = at_rest(&spray);
+    let (n_liquid, n_spray) = (norm(&a_liquid), norm(&a_spray));
+    eprintln!(
+        "floor {p_min:e} Pa (ρ_floor {rho_floor:.4}): largest acceleration {n_liquid:.4e} m/s² in the liquid, {n_spray:.4e} in the spray; step {dt_liquid:.4e} s, {dt_spray:.4e} s"
+    );
+    assert_eq!(
+        (p_liquid, p_spray),
+        (p_min, p_min),
+        "pressures at the floor"
+    );
+    // The tension at the block's faces pulls it together.
+    assert!(n_liquid > 0.0, "no tension in the liquid at the floor");
+    assert!(
+        a_spray == a_liquid,
+        "the spray pulls with {n_spray:e} m/s², the liquid at the floor with {n_liquid:e}"
+    );
+    assert_eq!(dt_spray, dt_liquid, "the spray's step");
+}
