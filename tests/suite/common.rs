@@ -43,3 +43,46 @@ pub fn global(sim: &Simulation, column: &str) -> Vec<f64> {
         .column(column)
         .unwrap_or_else(|| panic!("no globals column `{column}`"))
 }
+
+/// A free 2 cm block of water (linear EOS, Wendland C2, spacing 2 mm) with no gravity, for
+/// tests that set the particles' densities by hand: density diffusion, the cavitation floor
+/// and the equation of state come from each test's overrides.
+pub const WATER_BLOCK: &str = r#"
+[run]
+dimension = 3
+end_time = 1.0
+cfl = 0.25
+output_interval = 1.0
+domain = { min = [-0.05, -0.05, -0.05], max = [0.07, 0.07, 0.07] }
+
+[sph]
+spacing = 2.0e-3
+kernel = "wendland_c2"
+smoothing_ratio = 1.3
+alpha = 0.1
+
+[[material]]
+name = "water"
+kind = "liquid"
+density = 1000.0
+sound_speed = 1450.0
+
+[[part]]
+name = "block"
+kind = "sph"
+material = "water"
+region.box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }
+
+[output]
+vtk = false
+"#;
+
+/// The liquid of a scene whose first part is a 3-D Wendland C2 SPH system ([`WATER_BLOCK`]).
+pub fn water_block(
+    sim: &mut Simulation,
+) -> &mut rupture::sph::system::System<3, rupture::sph::kernel::WendlandC2> {
+    sim.parts[0]
+        .as_any_mut()
+        .and_then(|a| a.downcast_mut())
+        .expect("the first part is a 3-D Wendland C2 SPH system")
+}

@@ -364,50 +364,15 @@ vtk = false
 /// pair terms cancel in Σ m ρ, so the mean density is kept as well.
 #[test]
 fn density_diffusion_keeps_a_cavitated_spray_positive() {
-    use rupture::sph::kernel::WendlandC2;
-    use rupture::sph::system::System;
-    const SPRAY: &str = r#"
-[run]
-dimension = 3
-end_time = 1.0
-cfl = 0.25
-output_interval = 1.0
-domain = { min = [-0.05, -0.05, -0.05], max = [0.07, 0.07, 0.07] }
-
-[sph]
-spacing = 2.0e-3
-kernel = "wendland_c2"
-smoothing_ratio = 1.3
-alpha = 0.1
-density_diffusion = 0.1
-cavitation_pressure = 0.0
-
-[[material]]
-name = "water"
-kind = "liquid"
-density = 1000.0
-sound_speed = 1450.0
-
-[[part]]
-name = "spray"
-kind = "sph"
-material = "water"
-region.box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }
-
-[output]
-vtk = false
-"#;
-    fn spray(sim: &mut rupture::sim::Simulation) -> &mut System<3, WendlandC2> {
-        sim.parts[0]
-            .as_any_mut()
-            .and_then(|a| a.downcast_mut::<System<3, WendlandC2>>())
-            .unwrap()
-    }
     let (low, high, dx) = (15.0, 30.0, 2.0e-3);
     let out = common::tempdir();
-    let mut sim = common::build(SPRAY, &[], out.path());
+    let mut sim = common::build(
+        common::WATER_BLOCK,
+        &["sph.density_diffusion=0.1", "sph.cavitation_pressure=0.0"],
+        out.path(),
+    );
     {
-        let l = &mut spray(&mut sim).liquid;
+        let l = &mut common::water_block(&mut sim).liquid;
         for i in 0..l.len() {
             let parity: i64 = l.x[i].iter().map(|x| (x / dx).floor() as i64).sum();
             let rho = if parity % 2 == 0 { low } else { high };
@@ -423,7 +388,7 @@ vtk = false
         sim.step_once(dt)
             .unwrap_or_else(|e| panic!("step {steps}: {e}"));
         steps += 1;
-        let l = &spray(&mut sim).liquid;
+        let l = &common::water_block(&mut sim).liquid;
         let (a, b) = l
             .rho
             .iter()
@@ -462,50 +427,19 @@ vtk = false
 /// densities through zero (docs/sph.md, "Cavitated particles' volumes").
 #[test]
 fn a_cavitated_clump_compresses_at_its_particles_rate() {
-    use rupture::sph::kernel::WendlandC2;
-    use rupture::sph::system::System;
-    const CLUMP: &str = r#"
-[run]
-dimension = 3
-end_time = 1.0
-cfl = 0.25
-output_interval = 1.0
-domain = { min = [-0.05, -0.05, -0.05], max = [0.07, 0.07, 0.07] }
-
-[sph]
-spacing = 2.0e-3
-kernel = "wendland_c2"
-smoothing_ratio = 1.3
-alpha = 0.1
-density_diffusion = 0.1
-cavitation_pressure = 0.0
-
-[[material]]
-name = "water"
-kind = "liquid"
-density = 1000.0
-sound_speed = 1450.0
-
-[[part]]
-name = "clump"
-kind = "sph"
-material = "water"
-region.box = { min = [0.0, 0.0, 0.0], max = [0.024, 0.024, 0.024] }
-
-[output]
-vtk = false
-"#;
     let (rho, rate, centre, reach) = (10.0, 100.0, 0.012, 2.0 * 1.3 * 2.0e-3);
     let out = common::tempdir();
-    let mut sim = common::build(CLUMP, &[], out.path());
-    fn sph(sim: &mut rupture::sim::Simulation) -> &mut System<3, WendlandC2> {
-        sim.parts[0]
-            .as_any_mut()
-            .and_then(|a| a.downcast_mut::<System<3, WendlandC2>>())
-            .unwrap()
-    }
+    let mut sim = common::build(
+        common::WATER_BLOCK,
+        &[
+            "sph.density_diffusion=0.1",
+            "sph.cavitation_pressure=0.0",
+            "part.0.region.box.max=[0.024, 0.024, 0.024]",
+        ],
+        out.path(),
+    );
     {
-        let l = &mut sph(&mut sim).liquid;
+        let l = &mut common::water_block(&mut sim).liquid;
         for i in 0..l.len() {
             l.rho[i] = rho;
             l.rhop[i] = rho;
@@ -513,7 +447,7 @@ vtk = false
         }
     }
     sim.initialise().unwrap();
-    let l = &sph(&mut sim).liquid;
+    let l = &common::water_block(&mut sim).liquid;
     let interior: Vec<f64> = (0..l.len())
         .filter(|&i| l.x[i].iter().all(|&x| (x - centre).abs() < centre - reach))
         .map(|i| l.drho[i] / l.rho[i] / (3.0 * rate))
@@ -543,53 +477,19 @@ vtk = false
 /// of the floor at 0 Pa again.
 #[test]
 fn a_cavitated_spray_pulls_as_the_liquid_at_a_negative_floor() {
-    use rupture::sph::kernel::WendlandC2;
-    use rupture::sph::system::System;
-    const BLOCK: &str = r#"
-[run]
-dimension = 3
-end_time = 1.0
-cfl = 0.25
-output_interval = 1.0
-domain = { min = [-0.05, -0.05, -0.05], max = [0.07, 0.07, 0.07] }
-
-[sph]
-spacing = 2.0e-3
-kernel = "wendland_c2"
-smoothing_ratio = 1.3
-alpha = 0.1
-cavitation_pressure = -1.0e6
-
-[[material]]
-name = "water"
-kind = "liquid"
-density = 1000.0
-sound_speed = 1450.0
-
-[[part]]
-name = "block"
-kind = "sph"
-material = "water"
-region.box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }
-
-[output]
-vtk = false
-"#;
-    fn block(sim: &mut rupture::sim::Simulation) -> &mut System<3, WendlandC2> {
-        sim.parts[0]
-            .as_any_mut()
-            .and_then(|a| a.downcast_mut::<System<3, WendlandC2>>())
-            .unwrap()
-    }
     let (p_min, rho0, c0, dx) = (-1.0e6, 1000.0, 1450.0, 2.0e-3);
     let rho_floor = rho0 + p_min / (c0 * c0);
     // Accelerations (by particle id), the step and the least pressure of the block at rest
     // with densities `rho(x)`.
     let at_rest = |rho: &dyn Fn(&[f64; 3]) -> f64| {
         let out = common::tempdir();
-        let mut sim = common::build(BLOCK, &[], out.path());
+        let mut sim = common::build(
+            common::WATER_BLOCK,
+            &["sph.cavitation_pressure=-1.0e6"],
+            out.path(),
+        );
         {
-            let l = &mut block(&mut sim).liquid;
+            let l = &mut common::water_block(&mut sim).liquid;
             for i in 0..l.len() {
                 let r = rho(&l.x[i]);
                 l.rho[i] = r;
@@ -598,7 +498,7 @@ vtk = false
         }
         sim.initialise().unwrap();
         let dt = sim.dt();
-        let l = &block(&mut sim).liquid;
+        let l = &common::water_block(&mut sim).liquid;
         let mut a = vec![[0.0; 3]; l.len()];
         for (i, &id) in l.id.iter().enumerate() {
             a[id as usize] = l.a[i];

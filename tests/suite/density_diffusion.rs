@@ -4,56 +4,17 @@
 //! liquid's reference sound speed c0 (docs/sph.md, "The density diffusion's sound speed").
 
 use super::common;
-use rupture::sph::kernel::WendlandC2;
-use rupture::sph::system::System;
-
-/// A free block of Tait water (γ = 7), δ = 0.1, no gravity.
-const BOX: &str = r#"
-[run]
-dimension = 3
-end_time = 1.0
-cfl = 0.25
-output_interval = 1.0
-domain = { min = [-0.05, -0.05, -0.05], max = [0.07, 0.07, 0.07] }
-
-[sph]
-spacing = 2.0e-3
-kernel = "wendland_c2"
-smoothing_ratio = 1.3
-alpha = 0.1
-density_diffusion = 0.1
-
-[[material]]
-name = "water"
-kind = "liquid"
-density = 1000.0
-sound_speed = 1450.0
-eos = "tait"
-
-[[part]]
-name = "block"
-kind = "sph"
-material = "water"
-region.box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }
-
-[output]
-vtk = false
-"#;
-
-fn system(sim: &mut rupture::sim::Simulation) -> &mut System<3, WendlandC2> {
-    sim.parts[0]
-        .as_any_mut()
-        .and_then(|a| a.downcast_mut::<System<3, WendlandC2>>())
-        .unwrap()
-}
 
 /// The block at rest with densities `low` for x < 1 cm and `high` beyond (two states of one
 /// liquid, two sound speeds), built and initialised (pressures, rates).
 fn two_halves(low: f64, high: f64, overrides: &[&str]) -> rupture::sim::Simulation {
     let out = common::tempdir();
-    let mut sim = common::build(BOX, overrides, out.path());
+    // Tait water (γ = 7), δ = 0.1.
+    let mut set = vec!["sph.density_diffusion=0.1", "material[0].eos=\"tait\""];
+    set.extend_from_slice(overrides);
+    let mut sim = common::build(common::WATER_BLOCK, &set, out.path());
     {
-        let l = &mut system(&mut sim).liquid;
+        let l = &mut common::water_block(&mut sim).liquid;
         for i in 0..l.len() {
             let rho = if l.x[i][0] < 0.01 { low } else { high };
             l.rho[i] = rho;
@@ -72,7 +33,7 @@ fn two_halves(low: f64, high: f64, overrides: &[&str]) -> rupture::sim::Simulati
 #[test]
 fn diffusion_conserves_mass_between_two_sound_speeds() {
     let mut sim = two_halves(1000.0, 1100.0, &[]);
-    let l = &system(&mut sim).liquid;
+    let l = &common::water_block(&mut sim).liquid;
     let c0 = 1450.0;
     let (mut net, mut flux, mut net_ci) = (0.0, 0.0, 0.0);
     for i in 0..l.len() {
@@ -114,7 +75,7 @@ fn diffusion_keeps_the_mean_density_of_a_still_tait_liquid() {
     let mut sim = two_halves(500.0, 900.0, &["sph.cavitation_pressure=0.0"]);
     // The mean density, and that of the low half.
     let means = |sim: &mut rupture::sim::Simulation| {
-        let l = &system(sim).liquid;
+        let l = &common::water_block(sim).liquid;
         let low: Vec<f64> = (0..l.len())
             .filter(|&i| l.x[i][0] < 0.01)
             .map(|i| l.rho[i])
@@ -131,7 +92,7 @@ fn diffusion_keeps_the_mean_density_of_a_still_tait_liquid() {
             .unwrap_or_else(|e| panic!("step {step}: {e}"));
     }
     let still = {
-        let l = &system(&mut sim).liquid;
+        let l = &common::water_block(&mut sim).liquid;
         l.v.iter().all(|v| v.iter().all(|&x| x == 0.0))
     };
     let (mean1, low1) = means(&mut sim);
