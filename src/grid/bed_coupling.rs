@@ -30,10 +30,14 @@
 //! reaction, as for resolved rigid particles (Uhlmann 2005; Breugem 2012, eq. 15): in
 //! sub-stage s, a free particle p of mass m_p = ρ_s Δs³ gains
 //!
-//!   m_p Δv_p = −ρ_f [Σ_l∈p F_l ΔV_l c_sΔt + Σ_n∈p (v_p − u*_n) ΔV]
+//!   m_p Δv_p = −ρ_f [Σ_l∈p F_l ΔV_l c_sΔt (1 − h_l) + Σ_n∈p (v_p − u*_n) ΔV]
 //!              + ρ_f [(Σ_n∈p u_n ΔV)^s − (Σ_n∈p u_n ΔV)^(s−1)],
 //!
-//! the first bracket the momentum its markers' passes and its held points gave the fluid,
+//! the first bracket the momentum its markers' passes and its held points gave the fluid:
+//! h_l is the share of marker l's spreading that lands on held points (its stencil's weights
+//! summed over them), which the next pass sets back, so its particle keeps only the rest,
+//! and u*_n a held point's velocity before the first pass (the later sets take back only that
+//! spill, booked on the markers' particles instead of the held ones'; the total is the same);
 //! the second the change of the momentum of the fluid inside it (its held points, or the
 //! points of a marker's cell behind its surface), after the projections of this sub-stage
 //! and of the previous one, so that the bed pays only for the fluid outside. Over the bed
@@ -132,6 +136,10 @@ pub struct BedCoupling {
     /// Per component and particle: the momentum over density the forcing of the current
     /// sub-stage gave the fluid [m⁴/s] (the load by the forcing).
     gain: [Vec<f64>; 3],
+    /// Per component, 1 on the held points and 0 elsewhere (the load by the forcing with the
+    /// interior held; else empty): the markers' stencils sum it to the share of their
+    /// spreading that the held points take back.
+    held_mask: [Vec<f64>; 3],
     /// Per particle: Σ u_n ΔV over the fluid inside it after the last projection [m⁴/s]
     /// (None until measured on the current interior).
     pub inside: Option<Vec<[f64; 3]>>,
@@ -204,6 +212,7 @@ impl BedCoupling {
             cycle: VerletCycle::default(),
             primed: false,
             gain: Default::default(),
+            held_mask: Default::default(),
             inside: None,
             now: Default::default(),
             stage_markers: Markers::default(),
@@ -265,6 +274,12 @@ impl BedCoupling {
         } else {
             Interior::default()
         };
+        if forcing && self.hold_interior {
+            self.interior
+                .held_mask(self.mesh.len(), &mut self.held_mask);
+        } else {
+            self.held_mask = Default::default();
+        }
         self.inside = None;
     }
 
@@ -324,8 +339,12 @@ impl BedCoupling {
             let interior = &self.interior;
             let mut gain = forcing.then_some(&mut self.gain);
             let planes = interior.planes(&fluid.mesh);
+            // Only the first set books its change on the held points' particles: the later
+            // ones take back what the markers spread there, which their particles keep.
             let mut hold = |f: &mut Fluid, within: Option<&[std::ops::Range<usize>; 3]>| {
-                interior.hold(f, bed, gain.as_deref_mut(), within)
+                let first = within.is_none();
+                let per_particle = gain.as_deref_mut().filter(|_| first);
+                interior.hold(f, bed, per_particle, within)
             };
             self.ibm
                 .force_holding(fluid, &self.stage_markers, Some((&mut hold, planes)), s, dt);
@@ -334,9 +353,17 @@ impl BedCoupling {
             let t = Instant::now();
             let cdt = (RK3[s].0 + RK3[s].1) * dt;
             let mk = &self.stage_markers;
-            for ((&i, f), vol) in self.markers.iter().zip(&self.ibm.force).zip(&mk.volume) {
+            // h: the share of each marker's spreading that landed on held points, where the
+            // next pass's hold took it back (Σ of its stencil's weights over them; none
+            // without a held interior): its particle gave the fluid outside only the rest.
+            let spill = match &self.held_mask {
+                [u, v, w] if !u.is_empty() => self.ibm.stencil_sums([u, v, w]),
+                _ => vec![[0.0; 3]; mk.len()],
+            };
+            let it = self.markers.iter().zip(&self.ibm.force).zip(&mk.volume);
+            for (((&i, f), vol), h) in it.zip(&spill) {
                 for q in 0..3 {
-                    self.gain[q][i] += f[q] * cdt * vol;
+                    self.gain[q][i] += f[q] * cdt * vol * (1.0 - h[q]);
                 }
             }
             self.times.markers += t.elapsed();
@@ -533,6 +560,13 @@ impl BedCoupling {
             }
         }
         f
+    }
+
+    /// Σ over the bed's particles of the momentum over density the forcing of the last
+    /// sub-stage gave the fluid, as the load by the forcing books it [m⁴/s] (zeros with the
+    /// load by the probes).
+    pub fn stage_gain(&self) -> [f64; 3] {
+        self.gain.each_ref().map(|g| g.iter().sum())
     }
 
     /// The held interior's share of [`BedCoupling::ibm_force_on_bed`] [N].

@@ -169,6 +169,18 @@ impl Interior {
         &self.points[c]
     }
 
+    /// Per component, 1 on its held points and 0 elsewhere, over fields of `len` values
+    /// (into `out`, its allocations kept).
+    pub fn held_mask(&self, len: usize, out: &mut [Vec<f64>; 3]) {
+        for (c, m) in out.iter_mut().enumerate() {
+            m.clear();
+            m.resize(len, 0.0);
+            for &(n, _) in &self.points[c] {
+                m[n] = 1.0;
+            }
+        }
+    }
+
     /// Held points of all components.
     pub fn len(&self) -> usize {
         self.points.iter().map(Vec::len).sum()

@@ -318,6 +318,16 @@ impl Ibm {
             .collect()
     }
 
+    /// Σ_n g_n δ_h(x_n − X_l) ΔxΔyΔz of three fields g (one per velocity component, on its
+    /// points) at each marker of the last forcing, with its stencils: with g = 1 on some
+    /// points and 0 elsewhere, the share of a marker's spreading that lands on those points.
+    pub fn stencil_sums(&self, fields: [&[f64]; 3]) -> Vec<[f64; 3]> {
+        self.stencils
+            .par_iter()
+            .map(|s| Stencil::interpolate3(fields, s))
+            .collect()
+    }
+
     /// Adds Σ_l d_l δ_h(x_n − X_l) ΔV_l to each velocity component (the transpose of
     /// [`Ibm::velocity_at`] up to the cell volume): velocity increments d_l at the markers
     /// spread to the grid, ghosts updated.

@@ -7,11 +7,13 @@
 //! velocity, which is gone), so the bond forces of the settled bed give the load's
 //! distribution exactly. The markers' forcing spreads over the kernel's reach (±1.5 cells)
 //! and part of it lands on the held points of the layer below, which the next pass sets back
-//! to the particles' velocity: the marker's particle is credited with the whole of its
-//! markers' force, the held particle below with minus the part that landed in its cell. The
-//! totals are right; the distribution carries a couple.
+//! to the particles' velocity. That exchange is booked on the marker's particle (it gave the
+//! fluid outside the bed only the rest of its force), not as a couple between the marker's
+//! particle and the held one below; what the layer below still takes is the held row's
+//! viscous pull by the backflow the forcing leaves in the markers' row.
 
 use rupture::grid::bed_coupling::BedCoupling;
+use rupture::grid::fluid::RK3;
 use rupture::grid::ibm::Ibm;
 use rupture::grid::{Boundaries, Config, Fluid, Forcing, Wall, YBoundary};
 use rupture::peri::bed::{Bed, BedSpec};
@@ -56,8 +58,8 @@ fn bed(damping: f64) -> Bed {
 }
 
 /// The settled coupled bed (RK3, damped as in the Verlet test) with markers retracted by
-/// `retraction` cells.
-fn settled(retraction: f64) -> (Fluid, Bed, BedCoupling) {
+/// `retraction` cells, and the last step's Δt.
+fn settled(retraction: f64) -> (Fluid, Bed, BedCoupling, f64) {
     let mut f = fluid(1.0);
     let mut b = bed(20.0);
     let mut c = BedCoupling::new(&f, &b, 3, 1.0).unwrap();
@@ -68,7 +70,14 @@ fn settled(retraction: f64) -> (Fluid, Bed, BedCoupling) {
     for _ in 0..steps {
         c.step(&mut f, &mut b, dt);
     }
-    (f, b, c)
+    (f, b, c, dt)
+}
+
+/// The walls' shear balance, −(τ_lower + τ_upper) over ρ_f times the plan area [N]: at rest
+/// the momentum the lid puts in leaves through the bed (and the ground under it).
+fn wall_balance(f: &Fluid) -> f64 {
+    let ws = f.wall_shear();
+    -(ws[0] + ws[1]) * f.mesh.length[0] * f.mesh.length[1]
 }
 
 /// Per free layer (z index 3, 4): the x and z force on it [N], minus its bond forces.
@@ -146,7 +155,7 @@ fn spread_into_held(f: &Fluid, b: &Bed, c: &BedCoupling) -> ([f64; 2], f64) {
 fn load_distribution() {
     let dz = 1.0 / NZ as f64;
     for retraction in [0.0, 0.3] {
-        let (f, mut b, c) = settled(retraction);
+        let (f, mut b, c, _) = settled(retraction);
         let layers = load_by_layer(&mut b);
         let total = layers[0][0] + layers[1][0];
         let on_bed = c.ibm_force_on_bed();
@@ -155,9 +164,10 @@ fn load_distribution() {
         let coupled = layer_u(&b, 4);
         let [u3, uniform] = relaxed([0.0, total]);
         let [_, per_layer] = relaxed([layers[0][0], layers[1][0]]);
-        // Layer 3's credit for the spread into its held points is −ρ_f × that momentum,
-        // and its marker particles above were credited with it: moved back.
-        let moved = [layers[0][0] - spread[0], layers[1][0] + spread[0]];
+        // Had layer 3 been credited with minus the spread into its held points, and its
+        // marker particles above with it (the couple before the spill was booked on the
+        // markers' particles): moved there.
+        let moved = [layers[0][0] + spread[0], layers[1][0] - spread[0]];
         let [_, corrected] = relaxed(moved);
         let tau = total / (f.mesh.length[0] * f.mesh.length[1]);
         let estimate = tau * 2.0 * dz / (0.4 * YOUNG);
@@ -175,12 +185,14 @@ fn load_distribution() {
         println!(
             "  top-layer displacement: coupled {coupled:.4e} (layer 3 {:.4e}); static, all \
              on the top layer {uniform:.4e} (ratio {:.3}); static, per layer as coupled \
-             {per_layer:.4e} ({:.3}); static, the spread into held points moved back to the \
-             top {corrected:.4e} ({:.3}); shear-layer estimate τ H_free/G {estimate:.4e}",
+             {per_layer:.4e} ({:.3}); static, the spread into held points booked as a couple \
+             on layer 3 {corrected:.4e} ({:.3}); shear-layer estimate τ H_free/G \
+             {estimate:.4e}; the walls' shear balance {:.4} N",
             layer_u(&b, 3),
             coupled / uniform,
             per_layer / uniform,
-            corrected / uniform
+            corrected / uniform,
+            wall_balance(&f)
         );
         // The x velocity of the rows of u points at z = 3.5, 4.5, 5.5 and 6.5 Δz (the held
         // row, the markers' row, the rows above), the plane's mean.
@@ -212,62 +224,74 @@ fn load_distribution() {
     }
 }
 
-/// The couple of the load by the forcing, bounded (the settled Couette bed with the markers
-/// retracted 0.3Δx, as the scenes' default; figures in docs/ibm.md, "Where the load by the
-/// forcing lands"):
-/// - the free layers' loads, read from the bond forces at rest, sum to the forcing's force on
-///   the bed within 0.5 % (measured 0.09 %: the reading is the load);
-/// - the markers' forcing that lands on the held points of the layer below is the Roma
-///   kernel's weight on that row of points, φ(1 − 0.3) = 0.3409, of their force, to 1e-3
-///   (the points sit one cell below the particles' centres, the markers 0.3 cells below them);
-/// - the layer below gets minus that share and a little more (the held row's viscous pull
-///   by the reversed velocity inside the markers' cells): its load is negative, between 1 and
-///   1.2 × the spill (measured 1.10);
-/// - the top layer moves 1.30–1.40 × as far as under the same total force on the top layer
-///   alone (measured 1.348), and the static bed with the spill moved back to the top layer
-///   within 5 % of the latter (measured 1.032; the rest is the viscous part).
-///
-/// A remedy that books the spill (and the held row's pull) on the marker's particle changes
-/// these bounds: the test says what the load does now.
+/// The load by the forcing lands on the markers' particles (the settled Couette bed with the
+/// markers retracted 0.3Δx, as the scenes' default; figures in docs/ibm.md, "Where the load by
+/// the forcing lands"):
+/// - the forcing's force on the bed is the walls' shear balance within 1 % (the bound of the
+///   coupled Couette tests: at rest the momentum the lid puts in leaves through the bed), and
+///   the free layers' loads, read from the bond forces at rest, sum to it within 0.5 %
+///   (measured 0.1 %: the reading is the load);
+/// - what the last sub-stage booked on the particles sums to what its forcing gave the fluid,
+///   c_sΔt (Σ_l F_l ΔV_l + Σ_n F_n ΔV), to 1e-9 (round-off: a held point's reset and the
+///   markers' spread onto it differ in the last bits of the sum v_p + spread);
+/// - the markers' spreading onto the held row below is the Roma weight φ(1 − 0.3) = 0.3409
+///   of their force, to 1e-3 (the geometry of what is booked on the markers' particles);
+/// - the layer below takes only the held row's viscous pull by the backflow the forcing leaves
+///   in the markers' row (measured −0.24 of the row above at r = 0, −0.05 at r = 0.3): a
+///   share of the total in (−0.1, 0) (measured −0.051; with the spill booked on the held
+///   particle it was −0.60), so the top layer's is in (1, 1.1);
+/// - the top layer moves 1.00–1.06 × as far as under the same total force on its own (the
+///   two-spring estimate (2 + a)/2 with a = 0.051 gives 1.026, the bound twice that excess;
+///   measured 1.029, against 1.348 with the spill booked on the held particle).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
-fn forcing_load_couple_is_the_kernels_spill_below_the_markers() {
-    let (f, mut b, c) = settled(0.3);
+fn forcing_load_lands_on_the_markers_particles() {
+    let (f, mut b, c, dt) = settled(0.3);
+    // The last sub-stage's booking against the forcing's momentum, before the bed is relaxed.
+    let cdt = (RK3[2].0 + RK3[2].1) * dt;
+    let booked = c.stage_gain()[0];
+    let mk = c.marker_set(&b);
+    let markers: f64 = c
+        .ibm
+        .force
+        .iter()
+        .zip(&mk.volume)
+        .map(|(a, v)| a[0] * v)
+        .sum();
+    let given = cdt * (markers + c.ibm.held_force[0]);
     let layers = load_by_layer(&mut b);
     let total = layers[0][0] + layers[1][0];
     let on_bed = c.ibm_force_on_bed()[0];
+    let lid = wall_balance(&f);
     let (spread, share) = spread_into_held(&f, &b, &c);
     let coupled = layer_u(&b, 4);
     let [_, uniform] = relaxed([0.0, total]);
-    let [_, moved] = relaxed([layers[0][0] - spread[0], layers[1][0] + spread[0]]);
     let weight = rupture::grid::ibm::roma(0.7);
+    let below = layers[0][0] / total;
+    let ratio = coupled / uniform;
     println!(
-        "load per layer: layer 3 {:+.4} N, top {:+.4} N (sum {total:.4}, force on the bed \
-         {on_bed:.4}); spill {:.4} of the markers' force (kernel weight {weight:.4}); layer 3 \
-         over the spill {:.3}; top displacement over the static top-loaded bed's {:.3}, with \
-         the spill moved back {:.3}",
-        layers[0][0],
-        layers[1][0],
-        share,
-        layers[0][0] / spread[0],
-        coupled / uniform,
-        moved / uniform
+        "load per layer: layer 3 {:+.4} N ({below:+.3} of the sum), top {:+.4} N (sum \
+         {total:.4}, force on the bed {on_bed:.4}, the walls' balance {lid:.4}); booked \
+         {booked:.6e}, given {given:.6e} m⁴/s; spill {share:.4} of the markers' force (kernel weight \
+         {weight:.4}, {:+.4} N); top displacement over the static top-loaded bed's {ratio:.3}",
+        layers[0][0], layers[1][0], spread[0]
+    );
+    assert!(
+        (on_bed - lid).abs() < 1e-2 * lid,
+        "force on the bed {on_bed} vs the walls' {lid}"
     );
     assert!(
         (total - on_bed).abs() < 5e-3 * on_bed,
         "layers {total} vs {on_bed}"
     );
     assert!(
+        (booked - given).abs() < 1e-9 * given.abs(),
+        "booked {booked:e} vs given {given:e}"
+    );
+    assert!(
         (share - weight).abs() < 1e-3,
         "spill {share} vs φ(0.7) = {weight}"
     );
-    let over = layers[0][0] / spread[0];
-    assert!((1.0..1.2).contains(&over), "layer 3 over the spill {over}");
-    let ratio = coupled / uniform;
-    assert!((1.30..1.40).contains(&ratio), "deflection ratio {ratio}");
-    assert!(
-        (moved / uniform - 1.0).abs() < 0.05,
-        "spill moved back {}",
-        moved / uniform
-    );
+    assert!((-0.1..0.0).contains(&below), "layer 3's share {below}");
+    assert!((1.0..1.06).contains(&ratio), "deflection ratio {ratio}");
 }
