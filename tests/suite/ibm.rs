@@ -683,7 +683,7 @@ fn ibm_taylor_couette_torque() {
 /// 0.95 s any ringing decays by e⁻¹⁹), advanced by the fluid's RK3 and by velocity Verlet over
 /// the fluid's step (`bed_integrator = "verlet"`, one bond-force pass per step instead of 3),
 /// at the same step. Settled, both beds carry the same steady load, so they must agree:
-/// - the top layer's mean x displacement within 0.5 % (measured 0.18 %: the static balance is
+/// - the top layer's mean x displacement within 0.5 % (measured 0.09 %: the static balance is
 ///   the same, what differs is when in the step each scheme takes the load's three kicks and
 ///   the bond forces, an O(Δt) share of the settled state);
 /// - with Verlet too, the forcing's force on the bed equals the walls' shear balance within
