@@ -68,14 +68,9 @@ fn bits(v: &[[f64; 3]]) -> Vec<u64> {
     v.iter().flatten().map(|x| x.to_bits()).collect()
 }
 
-/// The driver advances fluid and bed exactly as the library's coupled step does (the same
-/// sub-stage order: predict, forcing, projection, probes, bed), step for step to the bit, with
-/// the driver's step min(fluid step, 0.9 × the bed's RK3 bound).
-#[test]
-fn bed_on_the_driver_is_the_library_coupling() {
-    let dir = common::tempdir();
-    let mut sim = common::build(COUETTE, &[], dir.path());
-    sim.initialise().expect("initialise");
+/// The library coupling of the `COUETTE` scene: its fluid at rest, its bed and the coupling
+/// with the scene's retraction.
+fn library_couette() -> (Fluid, Bed, BedCoupling) {
     let dz = 1.0 / 16.0;
     let mut f = Fluid::new(Config {
         cells: [8, 8, 16],
@@ -90,7 +85,7 @@ fn bed_on_the_driver_is_the_library_coupling() {
         cfl: 0.9,
     });
     f.set_velocity(|_| [0.0; 3]);
-    let mut bed = Bed::new(BedSpec {
+    let bed = Bed::new(BedSpec {
         cells: [8, 8, 5],
         spacing: dz,
         origin: [0.0; 3],
@@ -103,6 +98,18 @@ fn bed_on_the_driver_is_the_library_coupling() {
     .unwrap();
     let mut c = BedCoupling::new(&f, &bed, 3, 1.0).unwrap();
     c.retraction = 0.3 * dz;
+    (f, bed, c)
+}
+
+/// The driver advances fluid and bed exactly as the library's coupled step does (the same
+/// sub-stage order: predict, forcing, projection, probes, bed), step for step to the bit, with
+/// the driver's step min(fluid step, 0.9 × the bed's RK3 bound).
+#[test]
+fn bed_on_the_driver_is_the_library_coupling() {
+    let dir = common::tempdir();
+    let mut sim = common::build(COUETTE, &[], dir.path());
+    sim.initialise().expect("initialise");
+    let (mut f, mut bed, mut c) = library_couette();
     assert_eq!(parts(&sim).1.coupling.as_ref().unwrap().markers, c.markers);
     for step in 0..40 {
         let dt = f.stable_dt().min(0.9 * bed.stable_dt());
@@ -607,36 +614,7 @@ fn lazy_probes_write_what_probing_every_step_writes() {
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
 fn unread_steps_probe_nothing_and_change_nothing() {
-    let dz = 1.0 / 16.0;
-    let make = || {
-        let mut f = Fluid::new(Config {
-            cells: [8, 8, 16],
-            length: [0.5, 0.5, 1.0],
-            stretching: 0.0,
-            nu: 1.0,
-            boundaries: Boundaries {
-                y: YBoundary::Periodic,
-                z: [Wall::NoSlip([0.0, 0.0]), Wall::NoSlip([1.0, 0.0])],
-            },
-            forcing: Forcing::None,
-            cfl: 0.9,
-        });
-        f.set_velocity(|_| [0.0; 3]);
-        let bed = Bed::new(BedSpec {
-            cells: [8, 8, 5],
-            spacing: dz,
-            origin: [0.0; 3],
-            horizon_ratio: 3.0,
-            fixed_layers: 3,
-            material: Pmb::solid_3d_from_youngs(1e4, 1.0, 3.0 * dz, 5.0),
-            periodic: [true; 2],
-            quadrature: Quadrature::Full,
-        })
-        .unwrap();
-        let mut c = BedCoupling::new(&f, &bed, 3, 1.0).unwrap();
-        c.retraction = 0.3 * dz;
-        (f, bed, c)
-    };
+    let make = library_couette;
     let (mut fa, mut ba, mut ca) = make();
     let (mut fb, mut bb, mut cb) = make();
     let dt = fa.stable_dt().min(0.9 * ba.stable_dt());

@@ -496,24 +496,12 @@ fn normal_probe_flat_bed_stresses() {
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
 fn bed_under_couette_flow_coupled() {
     use rupture::grid::bed_coupling::BedCoupling;
-    use rupture::peri::bed::{Bed, BedSpec};
-    use rupture::peri::{Pmb, Quadrature};
     let nz = 16;
     let dz = 1.0 / nz as f64;
     let mut f = channel([8, 8, nz], 1.0, Wall::NoSlip([1.0, 0.0]), Forcing::None);
     f.set_velocity(|_| [0.0; 3]);
     let young = 1e4;
-    let mut bed = Bed::new(BedSpec {
-        cells: [8, 8, 5],
-        spacing: dz,
-        origin: [0.0; 3],
-        horizon_ratio: 3.0,
-        fixed_layers: 3,
-        material: Pmb::solid_3d_from_youngs(young, 1.0, 3.0 * dz, 5.0).unbreakable(),
-        periodic: [true; 2],
-        quadrature: Quadrature::Full,
-    })
-    .unwrap();
+    let mut bed = couette_bed(dz, young);
     let mut c = BedCoupling::new(&f, &bed, 3, 1.0).unwrap();
     assert_eq!(c.markers.len(), 64);
     assert!(c.markers.iter().all(|&i| i >= 4 * 64));
@@ -692,25 +680,13 @@ fn ibm_taylor_couette_torque() {
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
 fn verlet_bed_settles_as_the_rk3_bed_under_couette_flow() {
     use rupture::grid::bed_coupling::{BedCoupling, BedIntegrator};
-    use rupture::peri::bed::{Bed, BedSpec};
-    use rupture::peri::{Pmb, Quadrature};
     let nz = 16;
     let dz = 1.0 / nz as f64;
     let young = 1e4;
     let run = |integrator: BedIntegrator| {
         let mut f = channel([8, 8, nz], 1.0, Wall::NoSlip([1.0, 0.0]), Forcing::None);
         f.set_velocity(|_| [0.0; 3]);
-        let mut bed = Bed::new(BedSpec {
-            cells: [8, 8, 5],
-            spacing: dz,
-            origin: [0.0; 3],
-            horizon_ratio: 3.0,
-            fixed_layers: 3,
-            material: Pmb::solid_3d_from_youngs(young, 1.0, 3.0 * dz, 5.0).unbreakable(),
-            periodic: [true; 2],
-            quadrature: Quadrature::Full,
-        })
-        .unwrap();
+        let mut bed = couette_bed(dz, young);
         bed.damping = 20.0;
         let mut c = BedCoupling::new(&f, &bed, 3, 1.0).unwrap();
         c.integrator = integrator;
@@ -760,8 +736,6 @@ fn verlet_bed_settles_as_the_rk3_bed_under_couette_flow() {
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
 fn verlet_bed_every_4_steps_settles_as_every_step_under_couette_flow() {
     use rupture::grid::bed_coupling::{BedCoupling, BedIntegrator};
-    use rupture::peri::bed::{Bed, BedSpec};
-    use rupture::peri::{Pmb, Quadrature};
     let nz = 16;
     let dz = 1.0 / nz as f64;
     let young = 2e3;
@@ -769,17 +743,7 @@ fn verlet_bed_every_4_steps_settles_as_every_step_under_couette_flow() {
     let run = |interval: usize| {
         let mut f = channel([8, 8, nz], 1.0, Wall::NoSlip([1.0, 0.0]), Forcing::None);
         f.set_velocity(|_| [0.0; 3]);
-        let mut bed = Bed::new(BedSpec {
-            cells: [8, 8, 5],
-            spacing: dz,
-            origin: [0.0; 3],
-            horizon_ratio: 3.0,
-            fixed_layers: 3,
-            material: Pmb::solid_3d_from_youngs(young, 1.0, 3.0 * dz, 5.0).unbreakable(),
-            periodic: [true; 2],
-            quadrature: Quadrature::Full,
-        })
-        .unwrap();
+        let mut bed = couette_bed(dz, young);
         bed.damping = 20.0;
         let mut c = BedCoupling::new(&f, &bed, 3, 1.0).unwrap();
         c.integrator = BedIntegrator::Verlet;
@@ -818,4 +782,22 @@ fn verlet_bed_every_4_steps_settles_as_every_step_under_couette_flow() {
         "displacement"
     );
     assert!((on_bed - balance).abs() < 0.01 * balance.abs(), "momentum");
+}
+
+/// The Couette tests' unbreakable bed: 8 × 8 × 5 particles of edge dz, the lower 3 fixed,
+/// horizon 3dz, periodic in x and y, density 5 (the fluid's is 1), unbreakable.
+fn couette_bed(dz: f64, young: f64) -> rupture::peri::bed::Bed {
+    use rupture::peri::bed::{Bed, BedSpec};
+    use rupture::peri::{Pmb, Quadrature};
+    Bed::new(BedSpec {
+        cells: [8, 8, 5],
+        spacing: dz,
+        origin: [0.0; 3],
+        horizon_ratio: 3.0,
+        fixed_layers: 3,
+        material: Pmb::solid_3d_from_youngs(young, 1.0, 3.0 * dz, 5.0).unbreakable(),
+        periodic: [true; 2],
+        quadrature: Quadrature::Full,
+    })
+    .unwrap()
 }
