@@ -333,6 +333,7 @@ impl BedCoupling {
             }
         }
         self.times.markers += t0.elapsed();
+        self.ibm.measure_slip = s == RK3.len() - 1 && self.tractions_read;
         if self.interior.is_empty() {
             self.ibm.force(fluid, &self.stage_markers, s, dt);
         } else {

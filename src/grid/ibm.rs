@@ -93,11 +93,12 @@ struct Reach {
 
 /// One marker's stencil for one velocity component, kept separable (a third of the memory of
 /// the 27 products, which the passes read again and again): per axis, the three points'
-/// offsets into the field (i, s_y j, s_z k) and weights φ. A point on or beyond a wall has
-/// weight 0 along that axis (and offset 0, so that it still reads a point of the field).
-#[derive(Debug, Clone, Copy)]
+/// offsets into the field (i, s_y j, s_z k; 32 bits, [`Ibm::new`] checks the fields fit) and
+/// weights φ. A point on or beyond a wall has weight 0 along that axis and the offset of the
+/// nearest counted point, so that it reads and writes only points the stencil holds anyway.
+#[derive(Debug, Clone, Copy, Default)]
 struct Stencil {
-    idx: [[usize; 3]; 3],
+    idx: [[u32; 3]; 3],
     w: [[f64; 3]; 3],
 }
 
@@ -113,7 +114,8 @@ impl Stencil {
                 for a in 0..3 {
                     for c in 0..3 {
                         let ([ix, iy, iz], [wx, wy, wz]) = (&s[c].idx, &s[c].w);
-                        sum[c] += fields[c][ix[a] + (iy[b] + iz[r])] * (wx[a] * wy[b] * wz[r]);
+                        let n = (ix[a] + (iy[b] + iz[r])) as usize;
+                        sum[c] += fields[c][n] * (wx[a] * wy[b] * wz[r]);
                     }
                 }
             }
@@ -130,7 +132,7 @@ impl Stencil {
             for b in 0..3 {
                 let (row, wr) = (iy[b] + iz[r], wy[b]);
                 for a in 0..3 {
-                    f[ix[a] + row] += g * (wx[a] * wr * wz[r]);
+                    f[(ix[a] + row) as usize] += g * (wx[a] * wr * wz[r]);
                 }
             }
         }
@@ -138,7 +140,7 @@ impl Stencil {
 }
 
 /// One axis of a [`Stencil`]: offsets and weights of its three points.
-type Axis = ([usize; 3], [f64; 3]);
+type Axis = ([u32; 3], [f64; 3]);
 
 /// The multi-direct forcing and what it measured in the last sub-stage.
 #[derive(Debug, Clone)]
@@ -162,6 +164,10 @@ pub struct Ibm {
     pub slip_rms: f64,
     /// Wall time of the forcing's parts since the last reset (`rupture bench --grid-bed`).
     pub times: ForcingTimes,
+    /// Whether the next sub-stage measures the slip left after its last pass (`slip_max`,
+    /// `slip_rms`; default true). Without, that pass's interpolation is skipped (its force is
+    /// still added) and the slips keep the values of the last sub-stage that measured them.
+    pub measure_slip: bool,
     /// The stencils and slips of the last sub-stage (buffers kept between sub-stages).
     stencils: Vec<[Stencil; 3]>,
     slip: Vec<[f64; 3]>,
@@ -199,6 +205,13 @@ impl Ibm {
         if iterations == 0 {
             return Err("an immersed boundary needs at least one forcing iteration".into());
         }
+        if m.len() > u32::MAX as usize {
+            return Err(format!(
+                "an immersed boundary indexes the grid with 32 bits: {} × {} × {} cells have \
+                 too many points; use fewer cells",
+                m.n[0], m.n[1], m.n[2]
+            ));
+        }
         Ok(Ibm {
             iterations,
             force: Vec::new(),
@@ -208,6 +221,7 @@ impl Ibm {
             slip_max: 0.0,
             slip_rms: 0.0,
             times: ForcingTimes::default(),
+            measure_slip: true,
             stencils: Vec::new(),
             slip: Vec::new(),
         })
@@ -215,7 +229,8 @@ impl Ibm {
 
     /// One axis of a stencil: the three points' offsets (index times `stride`) and weights
     /// about `xh`, the coordinate in spacings, for a component at `offset` cells along the
-    /// axis; along an n-periodic axis the indices wrap, else only the points 1..=top count.
+    /// axis; along an n-periodic axis the indices wrap, else only the points 1..=top count
+    /// (the others weigh 0 at the nearest of those).
     fn axis(xh: f64, offset: f64, n: usize, wrap: bool, top: usize, stride: usize) -> Axis {
         // Index coordinate: point i of the component sits at (i − offset) h.
         let xi = xh + offset;
@@ -231,12 +246,12 @@ impl Ibm {
             let k = if wrap {
                 // (i − 1) mod n + 1, one division per axis.
                 let v = first + p;
-                Some(if v >= n { v % n } else { v } + 1)
+                (if v >= n { v % n } else { v }) + 1
             } else {
-                (1..=top as i64).contains(&i).then_some(i as usize)
+                i.clamp(1, top as i64) as usize
             };
-            if let Some(k) = k {
-                idx[p] = k * stride;
+            idx[p] = (k * stride) as u32;
+            if wrap || (1..=top as i64).contains(&i) {
                 w[p] = roma(i as f64 - xi);
             }
         }
@@ -265,42 +280,41 @@ impl Ibm {
         })
     }
 
-    /// The markers' stencils into `st` (its allocation kept from one sub-stage to the next).
-    fn stencils_into(m: &Mesh, y_periodic: bool, markers: &Markers, st: &mut Vec<[Stencil; 3]>) {
-        markers
-            .x
-            .par_iter()
-            .map(|x| Self::stencil3(m, y_periodic, *x))
-            .collect_into_vec(st);
-    }
-
-    /// The grid indices and z planes the stencils read and write, per component (the planes
-    /// of each index range's ends: a superset of the planes touched).
-    fn reach(m: &Mesh, st: &[[Stencil; 3]]) -> Reach {
-        let sz = m.sz();
-        let none = [(usize::MAX, 0); 3];
-        let join = |a: [(usize, usize); 3], b: [(usize, usize); 3]| {
+    /// The markers' stencils into `st` (its allocation kept from one sub-stage to the next)
+    /// and, in the same parallel pass, their reach: the grid indices and z planes they read
+    /// and write, per component (the planes of each index range's ends: a superset of the
+    /// planes touched).
+    fn stencils_into(
+        m: &Mesh,
+        y_periodic: bool,
+        markers: &Markers,
+        st: &mut Vec<[Stencil; 3]>,
+    ) -> Reach {
+        let none = [(u32::MAX, 0); 3];
+        let join = |a: [(u32, u32); 3], b: [(u32, u32); 3]| {
             std::array::from_fn(|c| (a[c].0.min(b[c].0), a[c].1.max(b[c].1)))
         };
+        st.clear();
+        st.resize(markers.len(), [Stencil::default(); 3]);
         let ends = st
-            .par_iter()
+            .par_iter_mut()
+            .zip(&markers.x)
             .fold(
                 || none,
-                |acc, s| {
+                |acc, (s, x)| {
+                    *s = Self::stencil3(m, y_periodic, *x);
                     let one = std::array::from_fn(|c| {
                         let [ix, iy, iz] = &s[c].idx;
-                        let lo = ix.iter().min().unwrap() + iy.iter().min().unwrap();
-                        let hi = ix.iter().max().unwrap() + iy.iter().max().unwrap();
-                        (
-                            lo + iz.iter().min().unwrap(),
-                            hi + iz.iter().max().unwrap() + 1,
-                        )
+                        let lo = |a: &[u32; 3]| a[0].min(a[1]).min(a[2]);
+                        let hi = |a: &[u32; 3]| a[0].max(a[1]).max(a[2]);
+                        (lo(ix) + lo(iy) + lo(iz), hi(ix) + hi(iy) + hi(iz) + 1)
                     });
                     join(acc, one)
                 },
             )
             .reduce(|| none, join);
-        let index: [Range<usize>; 3] = ends.map(|(lo, hi)| lo.min(hi)..hi);
+        let sz = m.sz();
+        let index: [Range<usize>; 3] = ends.map(|(lo, hi)| (lo.min(hi) as usize)..hi as usize);
         let planes = index
             .clone()
             .map(|r| r.start / sz..r.end.div_ceil(sz).max(r.start / sz));
@@ -387,8 +401,7 @@ impl Ibm {
         let m = &fluid.mesh;
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
         let mut st = std::mem::take(&mut self.stencils);
-        Self::stencils_into(m, y_periodic, markers, &mut st);
-        let reach = Self::reach(m, &st);
+        let reach = Self::stencils_into(m, y_periodic, markers, &mut st);
         let cdt = (RK3[s].0 + RK3[s].1) * dt;
         let cell = m.dx * m.dy * m.dzf[1];
         self.force.clear();
@@ -408,6 +421,17 @@ impl Ibm {
                 self.times.holding += t.elapsed();
             }
             let t = Instant::now();
+            if pass == self.iterations && !self.measure_slip {
+                // The last pass's force, F_l += (V_l − U_l)/(c_s Δt), without the
+                // interpolation that would measure the slip it leaves.
+                self.force.par_iter_mut().zip(&slip).for_each(|(f, d)| {
+                    for c in 0..3 {
+                        f[c] += d[c] / cdt;
+                    }
+                });
+                self.times.interpolation += t.elapsed();
+                break;
+            }
             let fields = [&fluid.u[..], &fluid.v, &fluid.w];
             // The force of the previous pass, F_l += (V_l − U_l)/(c_s Δt), taken before its
             // slip is overwritten.
@@ -461,10 +485,12 @@ impl Ibm {
                 a[c] += cs * f[c];
             }
         }
-        let n = markers.len().max(1) as f64;
-        let mag = |d: &[f64; 3]| dot(*d, *d).sqrt();
-        self.slip_max = slip.iter().map(mag).fold(0.0, f64::max);
-        self.slip_rms = (slip.iter().map(|d| mag(d).powi(2)).sum::<f64>() / n).sqrt();
+        if self.measure_slip {
+            let n = markers.len().max(1) as f64;
+            let mag = |d: &[f64; 3]| dot(*d, *d).sqrt();
+            self.slip_max = slip.iter().map(mag).fold(0.0, f64::max);
+            self.slip_rms = (slip.iter().map(|d| mag(d).powi(2)).sum::<f64>() / n).sqrt();
+        }
         self.slip = slip;
     }
 }

@@ -461,3 +461,45 @@ fn forcing_does_not_depend_on_the_thread_count() {
         assert!(run(threads) == one, "{threads} threads differ from one");
     }
 }
+
+/// A sub-stage that does not measure the slip (`Ibm::measure_slip` false: the last pass's
+/// interpolation skipped, its force still added) leaves the same velocity, marker and held
+/// forces and per-particle gain, bit for bit, and keeps the slips of the last measurement (on
+/// [`BENCH`], the bed deformed and moving).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn a_forcing_that_skips_the_slip_changes_nothing_else() {
+    use rupture::grid::Fluid;
+    use std::ops::Range;
+    let (bed, a, c, dt) = deformed_bench_bed();
+    let markers = c.marker_set(&bed);
+    let planes = c.interior.planes(&a.mesh);
+    let interior = &c.interior;
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    let run = |measure: bool| {
+        let mut f = bed_bench::fluid(BENCH.0, BENCH.1);
+        f.set_state(a.state()).unwrap();
+        let mut ibm = c.ibm.clone();
+        ibm.slip_max = -1.0;
+        ibm.measure_slip = measure;
+        let mut gain: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; bed.len()]);
+        let mut hold = |f: &mut Fluid, within: Option<&[Range<usize>; 3]>| {
+            interior.hold(f, &bed, Some(&mut gain), within)
+        };
+        ibm.force_holding(&mut f, &markers, Some((&mut hold, planes.clone())), 1, dt);
+        let mut out: Vec<Vec<u64>> = [&f.u, &f.v, &f.w].map(|x| bits(x)).to_vec();
+        out.extend(gain.iter().map(|g| bits(g)));
+        out.push(bits(
+            &ibm.force.iter().flatten().copied().collect::<Vec<_>>(),
+        ));
+        out.push(bits(
+            &ibm.step_force.iter().flatten().copied().collect::<Vec<_>>(),
+        ));
+        out.push(bits(&ibm.held_force));
+        (out, ibm.slip_max)
+    };
+    let (measured, slip) = run(true);
+    let (skipped, kept) = run(false);
+    assert!(skipped == measured, "the forcing differs without the slip");
+    assert!(slip > 0.0 && kept == -1.0, "slip {slip}, kept {kept}");
+}
