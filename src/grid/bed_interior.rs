@@ -25,16 +25,43 @@ use rayon::prelude::*;
 
 use super::bc::YBoundary;
 use super::fluid::Fluid;
+use super::ibm::Shared;
 use super::mesh::Mesh;
 use crate::peri::bed::Bed;
 
-/// The held points of each velocity component, (grid index, bed particle), and the measured
-/// ones, (grid index, particle, weight): those of the marker particles' cells behind their
-/// surface, and the interior's when it is not held.
+/// The held points of each velocity component, (grid index, bed particle) in grid order,
+/// cut into chunks for the parallel sets, and the measured ones, (grid index, particle,
+/// weight): those of the marker particles' cells behind their surface, and the interior's
+/// when it is not held.
 #[derive(Debug, Clone, Default)]
 pub struct Interior {
-    points: [Vec<(usize, usize)>; 3],
+    points: [Vec<(u32, u32)>; 3],
+    /// Where each chunk of a component's points starts, and its points' count last.
+    chunks: [Vec<usize>; 3],
     measured: [Vec<(usize, usize, f64)>; 3],
+}
+
+/// Held points per chunk, at least: a chunk ends only where no particle has points on both
+/// sides, so that chunks set their points and book their particles' changes in parallel.
+const CHUNK: usize = 16384;
+
+/// The chunks' starts of a list of (point, particle), and its length last.
+fn chunks(points: &[(u32, u32)], particles: usize) -> Vec<usize> {
+    let mut last = vec![0usize; particles];
+    for (q, &(_, p)) in points.iter().enumerate() {
+        last[p as usize] = q;
+    }
+    let mut starts = vec![0];
+    // The furthest last point of the particles met so far.
+    let mut reach = 0;
+    for (q, &(_, p)) in points.iter().enumerate() {
+        reach = reach.max(last[p as usize]);
+        if reach == q && q + 1 - starts[starts.len() - 1] >= CHUNK && q + 1 < points.len() {
+            starts.push(q + 1);
+        }
+    }
+    starts.push(points.len());
+    starts
 }
 
 /// Staggered offset of each component along each axis, in cells (as the forcing's): point i
@@ -108,7 +135,9 @@ impl Interior {
                         };
                         let p = lx + bx * (ly + by * lz);
                         if held[p] && hold {
-                            pts.push((m.idx(i, j, k), p));
+                            // In 32 bits: the grid's points are checked by `Ibm::new`.
+                            let point = u32::try_from(m.idx(i, j, k)).expect("grid points");
+                            pts.push((point, u32::try_from(p).expect("bed particles")));
                         } else if held[p] {
                             measured.push((m.idx(i, j, k), p, 1.0));
                         } else if let Some(n) = normals
@@ -132,8 +161,10 @@ impl Interior {
             (pts, measured)
         });
         let [a, b, c] = lists;
+        let points = [a.0, b.0, c.0];
         Interior {
-            points: [a.0, b.0, c.0],
+            chunks: std::array::from_fn(|c| chunks(&points[c], bed.len())),
+            points,
             measured: [a.1, b.1, c.1],
         }
     }
@@ -156,7 +187,7 @@ impl Interior {
             s.clear();
             s.resize(particles, 0.0);
             for &(n, p) in &self.points[c] {
-                s[p] += f[n] * cell;
+                s[p as usize] += f[n as usize] * cell;
             }
             for &(n, p, w) in &self.measured[c] {
                 s[p] += w * f[n] * cell;
@@ -165,8 +196,10 @@ impl Interior {
     }
 
     /// The held points of component c: (grid index, bed particle).
-    pub fn points(&self, c: usize) -> &[(usize, usize)] {
-        &self.points[c]
+    pub fn points(&self, c: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.points[c]
+            .iter()
+            .map(|&(n, p)| (n as usize, p as usize))
     }
 
     /// Per component, 1 on its held points and 0 elsewhere, over fields of `len` values
@@ -176,7 +209,7 @@ impl Interior {
             m.clear();
             m.resize(len, 0.0);
             for &(n, _) in &self.points[c] {
-                m[n] = 1.0;
+                m[n as usize] = 1.0;
             }
         }
     }
@@ -189,7 +222,7 @@ impl Interior {
     /// The z planes of each component's held points (they are listed in grid order).
     pub fn planes(&self, m: &Mesh) -> [Range<usize>; 3] {
         std::array::from_fn(|c| match (self.points[c].first(), self.points[c].last()) {
-            (Some(a), Some(b)) => a.0 / m.sz()..b.0 / m.sz() + 1,
+            (Some(a), Some(b)) => a.0 as usize / m.sz()..b.0 as usize / m.sz() + 1,
             _ => 0..0,
         })
     }
@@ -198,7 +231,10 @@ impl Interior {
     /// component c whose grid index lies in `within[c]`, and returns the velocity change
     /// summed over the points set times the cell volume, Σ (v_p − u*_n) ΔV [m⁴/s]; with
     /// `per_particle`, each particle's share is added into it too (per component, indexed by
-    /// particle). The components run in parallel, each in its points' order.
+    /// particle). The chunks of each component's points run in parallel, each in its points'
+    /// order, and their sums are added in the chunks' order (the same bits on any number of
+    /// threads; a run of points within takes the chunks' cuts of the whole list, so the
+    /// others would add exact zeros to the same sums).
     pub fn hold(
         &self,
         fluid: &mut Fluid,
@@ -208,40 +244,73 @@ impl Interior {
     ) -> [f64; 3] {
         let m = &fluid.mesh;
         let cell = m.dx * m.dy * m.dzf[1];
-        let mut fields = [&mut fluid.u, &mut fluid.v, &mut fluid.w];
         let mut none: [Vec<f64>; 3] = Default::default();
         let keep = per_particle.is_some();
         let acc = per_particle.unwrap_or(&mut none);
-        let mut change = [0.0; 3];
-        fields
-            .par_iter_mut()
-            .zip(acc.par_iter_mut())
-            .zip(change.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, ((f, acc), change))| {
-                let all = &self.points[c][..];
-                let pts = match within {
-                    // The points are in grid order: the ones within are a contiguous run.
-                    Some(r) => {
-                        let a = all.partition_point(|q| q.0 < r[c].start);
-                        let b = all.partition_point(|q| q.0 < r[c].end);
-                        &all[a..b.max(a)]
-                    }
-                    None => all,
-                };
-                let mut s = 0.0;
-                for &(n, p) in pts {
-                    let v = bed.v[p][c];
-                    let d = v - f[n];
-                    s += d;
-                    if keep {
-                        acc[p] += d * cell;
-                    }
-                    f[n] = v;
+        if keep {
+            assert!(
+                acc.iter().all(|a| a.len() >= bed.len()),
+                "a sum per particle"
+            );
+        }
+        // Each component's points within (in grid order, a contiguous run) cut at its chunks.
+        let mut jobs = Vec::new();
+        for c in 0..3 {
+            let all = &self.points[c];
+            let (a, b) = match within {
+                Some(r) => {
+                    let a = all.partition_point(|q| (q.0 as usize) < r[c].start);
+                    (a, all.partition_point(|q| (q.0 as usize) < r[c].end).max(a))
                 }
-                *change = s * cell;
-            });
-        change
+                None => (0, all.len()),
+            };
+            let starts = &self.chunks[c];
+            let mut lo = a;
+            for &e in &starts[starts.partition_point(|&e| e <= a)..] {
+                if lo >= b {
+                    break;
+                }
+                let hi = e.min(b);
+                jobs.push((c, lo..hi));
+                lo = hi;
+            }
+        }
+        let fields = [
+            Shared::new(&mut fluid.u),
+            Shared::new(&mut fluid.v),
+            Shared::new(&mut fluid.w),
+        ];
+        let [au, av, aw] = acc;
+        let accs = [Shared::new(au), Shared::new(av), Shared::new(aw)];
+        let sums: Vec<f64> = jobs
+            .par_iter()
+            .map(|(c, run)| {
+                let c = *c;
+                let (f, acc) = (fields[c], accs[c]);
+                let mut s = 0.0;
+                for &(n, p) in &self.points[c][run.clone()] {
+                    let (n, p) = (n as usize, p as usize);
+                    let v = bed.v[p][c];
+                    // SAFETY: n is a grid point of the fields, listed once; p < bed.len(), at
+                    // most the sums' length; a particle's points lie in one chunk. So no other
+                    // job touches either.
+                    unsafe {
+                        let d = v - *f.at(n);
+                        s += d;
+                        if keep {
+                            *acc.at(p) += d * cell;
+                        }
+                        *f.at(n) = v;
+                    }
+                }
+                s
+            })
+            .collect();
+        let mut change = [0.0; 3];
+        for ((c, _), s) in jobs.iter().zip(sums) {
+            change[*c] += s;
+        }
+        change.map(|s| s * cell)
     }
 }
 

@@ -18,6 +18,7 @@
 //! grid. Along periodic axes the stencil wraps; points on a wall or beyond it are left out of
 //! both interpolation and spreading (the two stay transposes of one another).
 
+use std::marker::PhantomData;
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
@@ -40,6 +41,16 @@ pub fn roma(r: f64) -> f64 {
     } else {
         0.0
     }
+}
+
+/// φ(r₀ − 1), φ(r₀), φ(r₀ + 1) for r₀ in [−½, ½], the kernel at the three points about the
+/// one nearest ξ (r₀ = round(ξ) − ξ): with s = √(1 − 3r₀²), φ(r₀) = (1 + s)/3 and φ(r₀ ∓ 1) =
+/// (1 − φ(r₀) ± r₀)/2, one square root for the three instead of one each ([`roma`]'s values to
+/// round-off; they sum to 1 and Σ rφ = 0 as the kernel's).
+pub fn roma3(r0: f64) -> [f64; 3] {
+    let mid = (1.0 + (1.0 - 3.0 * r0 * r0).sqrt()) / 3.0;
+    let rest = 1.0 - mid;
+    [0.5 * (rest + r0), mid, 0.5 * (rest - r0)]
 }
 
 /// Lagrangian markers: where the boundary is and how it moves.
@@ -123,18 +134,112 @@ impl Stencil {
         sum
     }
 
-    /// Adds g φ_x φ_y φ_z to the stencil's points of field f, in the order of
-    /// [`Stencil::interpolate3`].
+    /// Adds g_c φ_x φ_y φ_z to the points of each component c's stencil, in the order of
+    /// [`Stencil::interpolate3`], the three components interleaved (their additions overlap).
+    ///
+    /// # Safety
+    /// No other thread reads or writes these points meanwhile.
     #[inline]
-    fn spread(&self, g: f64, f: &mut [f64]) {
-        let ([ix, iy, iz], [wx, wy, wz]) = (&self.idx, &self.w);
+    unsafe fn spread3(s: &[Stencil; 3], g: [f64; 3], f: Fields) {
         for r in 0..3 {
             for b in 0..3 {
-                let (row, wr) = (iy[b] + iz[r], wy[b]);
                 for a in 0..3 {
-                    f[(ix[a] + row) as usize] += g * (wx[a] * wr * wz[r]);
+                    for c in 0..3 {
+                        let ([ix, iy, iz], [wx, wy, wz]) = (&s[c].idx, &s[c].w);
+                        let n = (ix[a] + (iy[b] + iz[r])) as usize;
+                        // SAFETY: the stencil's points lie in the fields (the grid's indices),
+                        // and the caller has them to itself.
+                        unsafe { *f[c].at(n) += g[c] * (wx[a] * wy[b] * wz[r]) };
+                    }
                 }
             }
+        }
+    }
+}
+
+/// A slice written from several threads, each at points no other thread touches meanwhile
+/// (the spreading's bands, the held interior's chunks).
+#[derive(Clone, Copy)]
+pub(crate) struct Shared<'a> {
+    ptr: *mut f64,
+    len: usize,
+    _slice: PhantomData<&'a mut [f64]>,
+}
+
+// SAFETY: its users write each point from one thread at a time (see `Shared::at`).
+unsafe impl Send for Shared<'_> {}
+unsafe impl Sync for Shared<'_> {}
+
+impl<'a> Shared<'a> {
+    pub(crate) fn new(s: &'a mut [f64]) -> Self {
+        Shared {
+            ptr: s.as_mut_ptr(),
+            len: s.len(),
+            _slice: PhantomData,
+        }
+    }
+
+    /// Point n.
+    ///
+    /// # Safety
+    /// n < the slice's length, and no other thread reads or writes point n meanwhile.
+    #[inline]
+    pub(crate) unsafe fn at(self, n: usize) -> *mut f64 {
+        debug_assert!(n < self.len);
+        // SAFETY: in bounds (the caller's promise).
+        unsafe { self.ptr.add(n) }
+    }
+}
+
+/// The three velocity fields, written by bands of markers that share no point
+/// ([`Ibm::spread_into`]).
+type Fields<'a> = [Shared<'a>; 3];
+
+/// The markers bucketed into fixed bands of rows along y, for the parallel spreading: a
+/// marker's stencils reach from two rows below the row of its centre point to one above, so
+/// two bands of at least 3 rows with a band between them share no point. The bands follow
+/// the grid (n_b = ⌊n_y/3⌋, one fewer if that is odd and y wraps, so that the first and the
+/// last band differ in parity), not the number of threads.
+#[derive(Debug, Clone, Default)]
+struct Bands {
+    /// Marker indices, band by band, each band in the markers' order.
+    order: Vec<usize>,
+    /// Where each band starts in `order` (one entry more than bands).
+    start: Vec<usize>,
+}
+
+impl Bands {
+    const ROWS: usize = 3;
+
+    /// Buckets the markers by the row of their centre point along y (the middle of u's y
+    /// axis, cell-centred, j in 1..=n_y): band ⌊(j − 1) n_b / n_y⌋, whose rows number at least
+    /// ⌊n_y/n_b⌋ ≥ 3.
+    fn sort(&mut self, m: &Mesh, y_periodic: bool, st: &[[Stencil; 3]]) {
+        let ny = m.n[1];
+        let mut nb = (ny / Self::ROWS).max(1);
+        if y_periodic && nb > 1 && nb % 2 == 1 {
+            nb -= 1;
+        }
+        let sy = m.sy() as u32;
+        let band = |s: &[Stencil; 3]| {
+            let j = (s[0].idx[1][1] / sy) as usize;
+            (j.max(1) - 1) * nb / ny
+        };
+        self.start.clear();
+        self.start.resize(nb + 1, 0);
+        for s in st {
+            self.start[band(s) + 1] += 1;
+        }
+        for b in 0..nb {
+            self.start[b + 1] += self.start[b];
+        }
+        let mut next = self.start[..nb].to_vec();
+        self.order.clear();
+        self.order.resize(st.len(), 0);
+        for (l, s) in st.iter().enumerate() {
+            let b = band(s);
+            self.order[next[b]] = l;
+            next[b] += 1;
         }
     }
 }
@@ -170,6 +275,7 @@ pub struct Ibm {
     pub measure_slip: bool,
     /// The stencils and slips of the last sub-stage (buffers kept between sub-stages).
     stencils: Vec<[Stencil; 3]>,
+    bands: Bands,
     slip: Vec<[f64; 3]>,
 }
 
@@ -223,6 +329,7 @@ impl Ibm {
             times: ForcingTimes::default(),
             measure_slip: true,
             stencils: Vec::new(),
+            bands: Bands::default(),
             slip: Vec::new(),
         })
     }
@@ -234,7 +341,9 @@ impl Ibm {
     fn axis(xh: f64, offset: f64, n: usize, wrap: bool, top: usize, stride: usize) -> Axis {
         // Index coordinate: point i of the component sits at (i − offset) h.
         let xi = xh + offset;
-        let base = xi.round() as i64 - 1;
+        let centre = xi.round();
+        let base = centre as i64 - 1;
+        let phi = roma3(centre - xi);
         let first = if wrap {
             (base - 1).rem_euclid(n as i64) as usize
         } else {
@@ -252,7 +361,7 @@ impl Ibm {
             };
             idx[p] = (k * stride) as u32;
             if wrap || (1..=top as i64).contains(&i) {
-                w[p] = roma(i as f64 - xi);
+                w[p] = phi[p];
             }
         }
         (idx, w)
@@ -348,31 +457,47 @@ impl Ibm {
     pub fn spread(fluid: &mut Fluid, markers: &Markers, d: &[[f64; 3]]) {
         let m = &fluid.mesh;
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
-        let mut st = Vec::new();
+        let (mut st, mut bands) = (Vec::new(), Bands::default());
         Self::stencils_into(m, y_periodic, markers, &mut st);
+        bands.sort(m, y_periodic, &st);
         let cell = m.dx * m.dy * m.dzf[1];
-        Self::spread_into(fluid, &st, d, &markers.volume, cell);
+        Self::spread_into(fluid, &st, &bands, d, &markers.volume, cell);
         fluid.apply_bc();
     }
 
-    /// Spreading marker by marker in a fixed order (deterministic; markers are few next to
-    /// the cells), the three components in parallel. (Cutting each component's rows into
-    /// slabs, each taking its points from every marker in the markers' order, gives the same
-    /// bits on more jobs, but every slab reads every marker's stencil: on the 144 × 72 × 54
-    /// bench two slabs per component took 1.5–1.9 × as long, four 2–4 ×.)
+    /// Spreading band by band ([`Bands`]): the even bands in parallel, then the odd ones, each
+    /// band's markers in their order. Bands of one parity share no point, so a point takes its
+    /// increments from at most two bands, in a fixed order, whatever the number of threads:
+    /// the same bits on any number, the direct sum in the markers' order to round-off. (One job
+    /// per velocity component left one of two cores idle a third of the time; cutting each
+    /// component's rows into slabs that each read every marker's stencil doubled the memory
+    /// traffic.)
     fn spread_into(
         fluid: &mut Fluid,
         st: &[[Stencil; 3]],
+        bands: &Bands,
         d: &[[f64; 3]],
         volume: &[f64],
         cell: f64,
     ) {
-        let mut fields = [&mut fluid.u, &mut fluid.v, &mut fluid.w];
-        fields.par_iter_mut().enumerate().for_each(|(c, f)| {
-            for ((s, d), vol) in st.iter().zip(d).zip(volume) {
-                s[c].spread(d[c] * vol / cell, f);
-            }
-        });
+        let fields: Fields = [
+            Shared::new(&mut fluid.u),
+            Shared::new(&mut fluid.v),
+            Shared::new(&mut fluid.w),
+        ];
+        let nb = bands.start.len() - 1;
+        for parity in 0..2 {
+            (0..(nb - parity).div_ceil(2))
+                .into_par_iter()
+                .for_each(|k| {
+                    let b = 2 * k + parity;
+                    for &l in &bands.order[bands.start[b]..bands.start[b + 1]] {
+                        let g = std::array::from_fn(|c| d[l][c] * volume[l] / cell);
+                        // SAFETY: only this band writes its rows in this parity's sweep.
+                        unsafe { Stencil::spread3(&st[l], g, fields) };
+                    }
+                });
+        }
     }
 
     /// The forcing of sub-stage s on the predicted velocity (call between
@@ -402,6 +527,7 @@ impl Ibm {
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
         let mut st = std::mem::take(&mut self.stencils);
         let reach = Self::stencils_into(m, y_periodic, markers, &mut st);
+        self.bands.sort(m, y_periodic, &st);
         let cdt = (RK3[s].0 + RK3[s].1) * dt;
         let cell = m.dx * m.dy * m.dzf[1];
         self.force.clear();
@@ -456,7 +582,7 @@ impl Ibm {
                 break; // the last interpolation only measures the slip left
             }
             let t = Instant::now();
-            Self::spread_into(fluid, &st, &slip, &markers.volume, cell);
+            Self::spread_into(fluid, &st, &self.bands, &slip, &markers.volume, cell);
             self.times.spreading += t.elapsed();
         }
         self.stencils = st;

@@ -132,7 +132,7 @@ fn spread_into_held(f: &Fluid, b: &Bed, c: &BedCoupling) -> ([f64; 2], f64) {
     let m = &f.mesh;
     let cell = m.dx * m.dy * m.dzf[1];
     let mut by_layer = [0.0; 2];
-    for &(n, p) in c.interior.points(0) {
+    for (n, p) in c.interior.points(0) {
         let l = p / LAYER;
         if l >= 3 {
             by_layer[l - 3] += g.u[n] * cell;

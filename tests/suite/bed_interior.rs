@@ -134,11 +134,7 @@ fn channel(hold: bool) -> Channel {
     let ub = f.bulk_velocity() * lz / (lz - wall.0);
     // The bed's interior and fixed cells, whether held or not.
     let inside = Interior::build(m, true, &bp.bed, &c.markers);
-    let u: Vec<f64> = inside
-        .points(0)
-        .iter()
-        .map(|&(n, _)| f.u[n].abs())
-        .collect();
+    let u: Vec<f64> = inside.points(0).map(|(n, _)| f.u[n].abs()).collect();
     let ws = f.wall_shear();
     let area = m.length[0] * m.length[1];
     let (re_tau, cf, _) = gp.wall_figures();
@@ -418,8 +414,9 @@ fn restricted_holding_is_bit_identical_to_holding_everything() {
     assert_eq!(ia.slip_max.to_bits(), ib.slip_max.to_bits());
 }
 
-/// The forcing with the held interior (interpolations over the markers, spreading and
-/// holding over the components, in parallel) gives the same bits on 1, 2 and 5 threads:
+/// The forcing with the held interior (interpolations over the markers, spreading over bands
+/// of rows, holding over chunks of points, in parallel) gives the same bits on 1, 2 and 5
+/// threads:
 /// velocity, the per-particle gain, the markers' and held forces, the slip (on [`BENCH`], the
 /// bed deformed and moving).
 #[test]

@@ -4,7 +4,7 @@
 //! and the probed wall stresses of exact laminar fields.
 
 use rupture::grid::bc::pressure_ghosts;
-use rupture::grid::ibm::{Ibm, Markers, roma};
+use rupture::grid::ibm::{Ibm, Markers, roma, roma3};
 use rupture::grid::normal_probe::{local, traction};
 use rupture::grid::{Boundaries, Config, Fluid, Forcing, Wall, YBoundary};
 
@@ -40,6 +40,35 @@ fn roma_kernel_moments() {
     }
     assert_eq!(roma(1.5), 0.0);
     assert_eq!(roma(-2.0), 0.0);
+}
+
+/// The kernel's three weights about the nearest point from one square root (`roma3`, as the
+/// forcing's stencils take them) are `roma`'s at r₀ − 1, r₀, r₀ + 1 to round-off, and keep
+/// the moments: Σφ = 1 and Σ rφ = 0 (Roma et al. 1999). Each value is a few roundings of
+/// numbers below 1 (a square root, a division, two additions, in either form), so the two
+/// forms differ by a few ε = 2⁻⁵²; the bound is 4ε, and 4ε for the moments (three terms).
+#[test]
+fn roma3_is_the_kernel_with_one_square_root() {
+    let eps = f64::EPSILON;
+    let (mut worst, mut m0_worst, mut m1_worst) = (0.0f64, 0.0f64, 0.0f64);
+    for q in 0..=2000 {
+        let r0 = q as f64 / 2000.0 - 0.5;
+        let w = roma3(r0);
+        for (p, wp) in w.iter().enumerate() {
+            worst = worst.max((wp - roma(r0 + p as f64 - 1.0)).abs());
+        }
+        m0_worst = m0_worst.max((w[0] + w[1] + w[2] - 1.0).abs());
+        m1_worst = m1_worst.max(((r0 - 1.0) * w[0] + r0 * w[1] + (r0 + 1.0) * w[2]).abs());
+    }
+    println!(
+        "roma3 − roma ≤ {:.2} ε, |Σφ − 1| ≤ {:.2} ε, |Σrφ| ≤ {:.2} ε",
+        worst / eps,
+        m0_worst / eps,
+        m1_worst / eps
+    );
+    assert!(worst <= 4.0 * eps && m0_worst <= 4.0 * eps && m1_worst <= 4.0 * eps);
+    assert_eq!(roma3(0.5)[2], 0.0);
+    assert_eq!(roma3(-0.5)[0], 0.0);
 }
 
 /// The delta stencil of component c at x written out directly (Roma et al.'s kernel, the
@@ -82,18 +111,25 @@ fn direct_stencil(f: &Fluid, c: usize, x: [f64; 3]) -> Vec<(usize, f64)> {
 }
 
 /// The forcing's interpolation and spreading (separable stencils, two components sharing
-/// each axis, the three components' sums interleaved) equal the direct sums over the
-/// stencils above, point by point in the markers' order, to the bit, on 1 and 3 threads,
-/// with walls along z and y periodic or walled, markers near the walls and outside the
-/// periodic box.
+/// each axis, the kernel's three weights from one square root, the three components' sums
+/// interleaved, the spreading band by band along y) equal the direct sums over the stencils
+/// above in the markers' order to round-off, and give the same bits on 1, 2 and 5 threads,
+/// with walls along z and y periodic or walled, markers near the walls, outside the box and
+/// on many z planes. Bounds, with ε = 2⁻⁵²: each axis weight within 4ε of the kernel's
+/// (`roma3_is_the_kernel_with_one_square_root`), so a 27-point product within 3·4ε + 2ε of
+/// the direct one (weights ≤ 1); a sum of k terms in any order within (k − 1)ε Σ|terms| of
+/// the exact one, so two orders within 2(k − 1)ε of each other. Interpolation: |U − U_direct|
+/// ≤ (14 + 52)ε Σ|u_n|; spreading, per point with k increments g w:
+/// |u − u_direct| ≤ 14ε Σ|g| + 2kε (|u⁰| + Σ|g w|).
 #[test]
-fn interpolation_and_spreading_are_the_direct_sums_to_the_bit() {
+fn interpolation_and_spreading_are_the_direct_sums_to_round_off() {
     let noise = |n: u64| rupture::grid::part::hash_noise(n);
+    let eps = f64::EPSILON;
     for y in [YBoundary::Periodic, YBoundary::Walls([NO_SLIP; 2])] {
         let make = || {
             let mut f = Fluid::new(Config {
-                cells: [7, 6, 9],
-                length: [7.0 / 9.0, 6.0 / 9.0, 1.0],
+                cells: [7, 13, 9],
+                length: [7.0 / 9.0, 13.0 / 9.0, 1.0],
                 stretching: 0.0,
                 nu: 1.0,
                 boundaries: Boundaries { y, z: [NO_SLIP; 2] },
@@ -105,7 +141,7 @@ fn interpolation_and_spreading_are_the_direct_sums_to_the_bit() {
         };
         let f = make();
         let m = f.mesh.clone();
-        let n = 40u64;
+        let n = 120u64;
         let mk = Markers {
             x: (0..n)
                 .map(|l| {
@@ -128,31 +164,41 @@ fn interpolation_and_spreading_are_the_direct_sums_to_the_bit() {
                 .map(|x| std::array::from_fn(|c| direct_stencil(&f, c, *x)))
                 .collect();
         let fields = [&f.u, &f.v, &f.w];
-        let at: Vec<[f64; 3]> = st
+        // The direct sums and Σ|u_n| per marker and component.
+        let at: Vec<[(f64, f64); 3]> = st
             .iter()
             .map(|s| {
                 std::array::from_fn(|c| {
-                    let mut sum = 0.0;
+                    let (mut sum, mut abs) = (0.0, 0.0);
                     for &(i, w) in &s[c] {
                         sum += fields[c][i] * w;
+                        abs += fields[c][i].abs();
                     }
-                    sum
+                    (sum, abs)
                 })
             })
             .collect();
+        // The direct spreading in the markers' order, and per point Σ|g|, Σ|g w| and k.
         let mut spread = make();
+        let len = spread.u.len();
+        let mut bound: [Vec<(f64, f64, f64)>; 3] =
+            std::array::from_fn(|_| vec![(0.0, 0.0, 0.0); len]);
         for (l, s) in st.iter().enumerate() {
             let fs = [&mut spread.u, &mut spread.v, &mut spread.w];
             for (c, fc) in fs.into_iter().enumerate() {
                 let g = d[l][c] * mk.volume[l] / cell;
                 for &(i, w) in &s[c] {
                     fc[i] += g * w;
+                    let b = &mut bound[c][i];
+                    *b = (b.0 + g.abs(), b.1 + (g * w).abs(), b.2 + 1.0);
                 }
             }
         }
         spread.apply_bc();
+        let before = [&f.u, &f.v, &f.w];
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
-        for threads in [1, 3] {
+        let mut first: Option<Vec<Vec<u64>>> = None;
+        for threads in [1, 2, 5] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
@@ -162,10 +208,47 @@ fn interpolation_and_spreading_are_the_direct_sums_to_the_bit() {
                 Ibm::spread(&mut g, &mk, &d);
                 (Ibm::velocity_at(&f, &mk), g)
             });
-            let flat = |v: &[[f64; 3]]| bits(&v.iter().flatten().copied().collect::<Vec<_>>());
-            assert_eq!(flat(&got), flat(&at), "interpolation, {threads} threads");
-            for (a, b) in [(&g.u, &spread.u), (&g.v, &spread.v), (&g.w, &spread.w)] {
-                assert_eq!(bits(a), bits(b), "spreading, {threads} threads");
+            for (l, (u, a)) in got.iter().zip(&at).enumerate() {
+                for c in 0..3 {
+                    let tol = 66.0 * eps * a[c].1;
+                    assert!(
+                        (u[c] - a[c].0).abs() <= tol,
+                        "interpolation, marker {l}, component {c}: {} against {}",
+                        u[c],
+                        a[c].0
+                    );
+                }
+            }
+            let mut worst = 0.0f64;
+            for (c, (a, b)) in [(&g.u, &spread.u), (&g.v, &spread.v), (&g.w, &spread.w)]
+                .into_iter()
+                .enumerate()
+            {
+                // Interior points only: the ghosts are set from them (apply_bc).
+                for k in 1..=m.n[2] {
+                    for j in 1..=m.n[1] {
+                        for i in 1..=m.n[0] {
+                            let p = m.idx(i, j, k);
+                            let (sg, sgw, k) = bound[c][p];
+                            let tol = 14.0 * eps * sg + 2.0 * k * eps * (before[c][p].abs() + sgw);
+                            let e = (a[p] - b[p]).abs();
+                            assert!(
+                                e <= tol,
+                                "spreading, component {c}, point {p}: {e:e} > {tol:e}"
+                            );
+                            if tol > 0.0 {
+                                worst = worst.max(e / tol);
+                            }
+                        }
+                    }
+                }
+            }
+            println!("{y:?}, {threads} threads: spreading's largest error / bound {worst:.3}");
+            let mut out: Vec<Vec<u64>> = [&g.u, &g.v, &g.w].map(|x| bits(x)).to_vec();
+            out.push(bits(&got.iter().flatten().copied().collect::<Vec<_>>()));
+            match &first {
+                None => first = Some(out),
+                Some(one) => assert!(&out == one, "{threads} threads differ from one"),
             }
         }
     }
