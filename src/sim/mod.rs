@@ -868,6 +868,17 @@ impl Simulation {
             eprintln!("restart with changed physics (--allow-physics-change):\n  {list}");
         }
         self.clock = ck.clock;
+        // An interval shortened at the restart acts from the restart, not from the old
+        // interval's next record. An unchanged one leaves its next record within one interval
+        // (the margin covers the due test's tolerance), so the schedule stays the same.
+        for (next, iv) in [
+            (&mut self.clock.next_probe, self.probe_interval),
+            (&mut self.clock.next_output, self.output_interval),
+        ] {
+            if *next > self.clock.time + iv * (1.0 + 1e-6) {
+                *next = self.clock.time + iv;
+            }
+        }
         // Keep the probe set of this scene: the header is rebuilt by the next sample.
         if !ck.probe_rows.is_empty() {
             let mut probe = self.probe_columns(self.probe_header());

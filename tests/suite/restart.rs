@@ -51,6 +51,49 @@ fn restart_from_checkpoint_equals_uninterrupted_run() {
     );
 }
 
+/// A probe interval shortened at the restart gives rows at the new interval from the
+/// restart on, not only from the old interval's next row (which the checkpoint's clock holds).
+#[test]
+fn shortened_probe_interval_acts_from_the_restart() {
+    let dir = common::tempdir();
+    let a_dir = dir.path().join("a");
+    let mut set = SCENE.to_vec();
+    set.extend(["run.checkpoint_interval=0.12", "run.probe_interval=0.05"]);
+    let mut a = common::build_file("inputs/dam_break_2d.toml", &set, &a_dir);
+    a.run().expect("first run");
+    let mut set = SCENE.to_vec();
+    set.push("run.probe_interval=0.005");
+    let mut b = common::build_file("inputs/dam_break_2d.toml", &set, &dir.path().join("b"));
+    b.restore(&a_dir.join("checkpoint.bin")).expect("restore");
+    let t0 = b.time();
+    let old_next = (t0 / 0.05).floor() * 0.05 + 0.05;
+    assert!(
+        old_next - t0 > 0.02,
+        "restored at t = {t0}: too close to the old row"
+    );
+    b.run().expect("continued run");
+    let times: Vec<f64> = b
+        .probe_series
+        .as_ref()
+        .unwrap()
+        .rows()
+        .iter()
+        .map(|r| r[0])
+        .collect();
+    let after: Vec<f64> = times.into_iter().filter(|&t| t > t0).collect();
+    // A row is written at the first step at or past its time: within one step of it.
+    let bound = 0.005 + 2.0 * b.dt();
+    assert!(
+        after.first().is_some_and(|&t| t - t0 <= bound),
+        "first row after the restart at {t0}: {:?} (the old schedule's at {old_next})",
+        after.first()
+    );
+    assert!(
+        after.windows(2).all(|w| w[1] - w[0] <= bound),
+        "rows after the restart: {after:?}"
+    );
+}
+
 /// Ctrl-C sets the interrupt flag: the run stops with a checkpoint, and continuing from it
 /// gives the uninterrupted result.
 #[test]
