@@ -13,6 +13,7 @@
 //!
 //!   a_i += −(2 p_i/ρ_i) F(y_i) n,    Dρ_i/Dt += 2 ρ_i F(y_i) (v_i − v_s)·n,
 //!
+//! (for a particle at the cavitation floor no less than the floor's density, [`volume_density`]),
 //! with n the unit normal from the particle towards the surface, y_i the distance to the
 //! contact plane (the face, or the mid-surface), v_s the surface's velocity at the foot and
 //! F(y) the kernel's normal gradient summed over the mirror's particle layers ([`PlaneKernel`];
@@ -407,14 +408,33 @@ fn react(
     }
 }
 
-/// The mirror's pressure force over a step `dt` as velocity impulses: −dt (2p/ρ) F n on the
-/// particle, its reaction on the facet's free node translations; the force is also added to
-/// the particle's acceleration `a`, which the drift's predicted velocity is taken from.
+/// The density a particle's p/ρ is taken at in the mirror's terms: its own, or for a
+/// particle at the cavitation floor's pressure `p_floor` no less than the floor's density
+/// `rho_floor`, as the SPH momentum equation takes its p/ρ² and its neighbours its volume
+/// (docs/sph.md, "Cavitated particles' volumes"). The image is the liquid at the particle's
+/// pressure, for a cavitated particle the liquid at the floor, and the particle counts with
+/// its volume m/ρ_floor: the wall then holds it with at most the liquid's tension at the
+/// floor, whatever its continuity density. The pressure decides, not the density: the
+/// contact acts after the first half kick has moved ρ on from the density the pressure was
+/// taken at, and a particle above the floor keeps its own density, bit for bit.
+#[inline]
+pub fn volume_density(rho: f64, p: f64, p_floor: f64, rho_floor: f64) -> f64 {
+    if p > p_floor { rho } else { rho.max(rho_floor) }
+}
+
+/// The mirror's pressure force over a step `dt` as velocity impulses: −dt (2p/ρ_v) F n on the
+/// particle (ρ_v = [`volume_density`] with the floor's pressure `p_floor` and its liquid's
+/// floor density `rho_floor[fluid]`), its reaction on the facet's free node translations; the force is also
+/// added to the particle's acceleration `a`, which the drift's predicted velocity is taken
+/// from.
 #[allow(clippy::too_many_arguments)]
 pub fn push(
     pairs: &[MirrorPair],
     p: &[f64],
     rho: &[f64],
+    fluid: &[u16],
+    p_floor: f64,
+    rho_floor: &[f64],
     mass: &[f64],
     v: &mut [[f64; 3]],
     a: &mut [[f64; 3]],
@@ -425,7 +445,8 @@ pub fn push(
 ) {
     for q in pairs {
         let i = q.particle as usize;
-        let acc = 2.0 * p[i] / rho[i] * q.f;
+        let rho_v = volume_density(rho[i], p[i], p_floor, rho_floor[fluid[i] as usize]);
+        let acc = 2.0 * p[i] / rho_v * q.f;
         for k in 0..3 {
             v[i][k] -= dt * acc * q.normal[k];
             a[i][k] -= acc * q.normal[k];
@@ -447,12 +468,16 @@ pub fn push(
 /// ρ e'' Δρ_i F_k along each of its pairs k does the work
 /// m ρ e'' Δρ_i Σ_k F_k (v − v_s)_k·n_k Δt = ½ m e'' Δρ_i², the missing term. Its reaction
 /// goes to the facet's nodes as the push's (momentum exact). It is a fraction of order
-/// (c Δt F)² of the velocity, and nothing for a particle the constraint holds at rest.
+/// (c Δt F)² of the velocity, and nothing for a particle the constraint holds at rest. Its
+/// 2p/ρ is the push's, at [`volume_density`].
 #[allow(clippy::too_many_arguments)]
 pub fn compress(
     pairs: &[MirrorPair],
     p: &[f64],
     c: &[f64],
+    fluid: &[u16],
+    p_floor: f64,
+    rho_floor: &[f64],
     mass: &[f64],
     v: &mut [[f64; 3]],
     a: &mut [[f64; 3]],
@@ -485,7 +510,8 @@ pub fn compress(
         let rate: f64 = run.iter().map(|q| q.f * relative(q, v, node_v)).sum();
         let drho = dt * 2.0 * r0 * rate;
         rho[i] += drho;
-        let half = (c[i] * c[i] - 2.0 * p[i] / r0) * drho / r0;
+        let rho_v = volume_density(r0, p[i], p_floor, rho_floor[fluid[i] as usize]);
+        let half = (c[i] * c[i] - 2.0 * p[i] / rho_v) * drho / r0;
         for q in run {
             let acc = half * q.f;
             for k in 0..3 {

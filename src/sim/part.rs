@@ -136,6 +136,13 @@ pub struct ContactPoints<'a> {
     pub c: &'a [f64],
     /// Density, which a mirror's rate advances.
     pub rho: &'a mut [f64],
+    /// Per point, its liquid's index in `rho_floor`.
+    pub fluid: &'a [u16],
+    /// The cavitation floor's pressure (−∞ without a floor): a point at it has cavitated.
+    pub p_floor: f64,
+    /// Per liquid, the floor's density (0 without a floor): a cavitated point's p/ρ is taken
+    /// at no less than that density, as the SPH momentum equation takes its p/ρ².
+    pub rho_floor: Vec<f64>,
     /// The points' smoothing kernel W(r) and its support radius (a mirroring surface
     /// integrates it over planes once).
     pub kernel: Box<dyn Fn(f64) -> f64 + 'a>,

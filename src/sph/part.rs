@@ -347,6 +347,7 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             })
             .collect();
         let k = self.kernel;
+        let rho_floor = self.floor_densities();
         let l = &mut self.liquid;
         let (x, _) = l.x.as_flattened().as_chunks::<3>();
         let (v, _) = l.v.as_flattened_mut().as_chunks_mut::<3>();
@@ -359,6 +360,9 @@ impl<const D: usize, K: Kernel + 'static> Part for System<D, K> {
             p: &l.p,
             c: &l.c,
             rho: &mut l.rho,
+            fluid: &l.fluid,
+            p_floor: self.params.p_min.unwrap_or(f64::NEG_INFINITY),
+            rho_floor,
             kernel: Box::new(move |r| k.w(r)),
             kernel_radius: k.radius(),
             radius: 0.5 * self.params.dx,

@@ -256,7 +256,7 @@ impl<const D: usize, K: Kernel> System<D, K> {
 
     /// Per liquid, the density of the cavitation floor (0 without one): below it a particle
     /// counts with its volume, and its p/ρ², at that density.
-    fn floor_densities(&self) -> Vec<f64> {
+    pub(crate) fn floor_densities(&self) -> Vec<f64> {
         let p_min = self.params.p_min;
         self.props
             .iter()

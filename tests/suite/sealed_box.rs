@@ -204,3 +204,134 @@ fn sealed_liquid_box_held_by_a_shell_keeps_its_pressure() {
         }
     }
 }
+
+/// A negative `cavitation_pressure` (a liquid that holds tension down to −1 MPa) on a block
+/// of water at rest on a mirroring plate (2 mm particles, Lagrange contact without `hold`):
+/// the mirror's pull on a cavitated particle takes p/ρ at the floor's density, as the SPH
+/// momentum equation takes its p/ρ² (`compression::a_cavitated_spray_pulls_as_the_liquid_at_a_negative_floor`),
+/// so a spray (densities 15 and 30 kg/m³ alternating on the lattice) is pulled towards the
+/// plate as the liquid just below the floor is: the contact's change of every acceleration
+/// (the mirror's push and its compression term) the same within 1e-12 of the largest (the
+/// compression's Δρ/ρ may round differently at another density; measured equal), 4.63e5 m/s²
+/// onto the plate at most (the first layer: 2|p_min|/ρ_floor F(dx/2)). With the particle's own
+/// density in 2p/ρ the spray was pulled ρ_floor/ρ = 33–66 times as hard.
+#[test]
+fn a_cavitated_particle_is_pulled_by_the_mirror_as_the_liquid_at_the_floor() {
+    use rupture::sph::system::System;
+    const BLOCK: &str = r#"
+[run]
+dimension = 3
+end_time = 1.0
+cfl = 0.25
+output_interval = 1.0
+domain = { min = [-0.05, -0.05, -0.05], max = [0.07, 0.07, 0.07] }
+
+[sph]
+spacing = 2.0e-3
+kernel = "wendland_c2"
+smoothing_ratio = 1.3
+alpha = 0.1
+cavitation_pressure = -1.0e6
+
+[[material]]
+name = "water"
+kind = "liquid"
+density = 1000.0
+sound_speed = 1450.0
+
+[[material]]
+name = "steel"
+kind = "elastic"
+density = 7850
+young = 200e9
+poisson = 0.3
+
+[[part]]
+name = "block"
+kind = "sph"
+material = "water"
+region.box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.01] }
+
+[[part]]
+name = "plate"
+kind = "shell"
+material = "steel"
+thickness = 1e-3
+mesh.rectangle = { origin = [-0.01, -0.01, -0.0005], size = [0.04, 0.04], cells = [20, 20] }
+boundary = "clamped"
+
+[[interaction]]
+kind = "contact"
+method = "lagrange"
+between = ["block", "plate"]
+hold = false
+mirror = true
+
+[output]
+vtk = false
+"#;
+    fn block(sim: &mut rupture::sim::Simulation) -> &mut System<3, WendlandC2> {
+        sim.parts
+            .iter_mut()
+            .find_map(|p| p.as_any_mut().and_then(|a| a.downcast_mut()))
+            .unwrap()
+    }
+    let (p_min, rho0, c0, dx) = (-1.0e6, 1000.0, 1450.0, 2.0e-3);
+    let rho_floor = rho0 + p_min / (c0 * c0);
+    // The contact's change of every acceleration (by particle id) at rest with densities
+    // `rho(x)`, and the least pressure.
+    let pull = |rho: &dyn Fn(&[f64; 3]) -> f64| {
+        let out = common::tempdir();
+        let mut sim = common::build(BLOCK, &[], out.path());
+        {
+            let l = &mut block(&mut sim).liquid;
+            for i in 0..l.len() {
+                let r = rho(&l.x[i]);
+                l.rho[i] = r;
+                l.rhop[i] = r;
+            }
+        }
+        sim.initialise().unwrap();
+        let dt = sim.dt();
+        let before = block(&mut sim).liquid.a.clone();
+        assert_eq!(sim.interactions.len(), 1, "the contact alone");
+        sim.interactions[0].apply(&mut sim.parts, dt);
+        let l = &block(&mut sim).liquid;
+        let mut da = vec![[0.0; 3]; l.len()];
+        for (i, &id) in l.id.iter().enumerate() {
+            da[id as usize] = std::array::from_fn(|k| l.a[i][k] - before[i][k]);
+        }
+        let p = l.p.iter().fold(f64::INFINITY, |m, &p| m.min(p));
+        (da, p)
+    };
+    let (liquid, p_liquid) = pull(&|_| rho_floor * (1.0 - 1e-12));
+    let spray = |x: &[f64; 3]| {
+        let parity: i64 = x.iter().map(|x| (x / dx).floor() as i64).sum();
+        if parity % 2 == 0 { 15.0 } else { 30.0 }
+    };
+    let (sprayed, p_spray) = pull(&spray);
+    assert_eq!(
+        (p_liquid, p_spray),
+        (p_min, p_min),
+        "pressures at the floor"
+    );
+    let norm = |a: &[f64; 3]| a.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let largest = liquid.iter().map(norm).fold(0.0, f64::max);
+    let towards = liquid.iter().map(|a| -a[2]).fold(0.0, f64::max);
+    let worst = liquid
+        .iter()
+        .zip(&sprayed)
+        .map(|(a, b)| norm(&std::array::from_fn(|k| a[k] - b[k])))
+        .fold(0.0, f64::max);
+    let sprayed_largest = sprayed.iter().map(norm).fold(0.0, f64::max);
+    eprintln!(
+        "mirror's pull at the floor {p_min:e} Pa: liquid {largest:.4e} m/s² (towards the plate \
+         {towards:.4e}), spray {sprayed_largest:.4e}, largest difference {worst:.3e}"
+    );
+    // The liquid at the floor is pulled onto the plate by its tension.
+    assert!(towards > 0.0, "no pull onto the plate: {towards}");
+    assert!(
+        worst <= 1e-12 * largest,
+        "spray against liquid: {worst} of {largest}"
+    );
+}
