@@ -148,6 +148,53 @@ pub(crate) fn grown_boxes(
         .collect()
 }
 
+/// A facet's box grown by a query's limit and its own box, side by side, so that the
+/// screening's scan of a cell's candidates reads one record per facet.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FacetBoxes {
+    pub grown: ([f64; 3], [f64; 3]),
+    pub tight: ([f64; 3], [f64; 3]),
+}
+
+/// Per facet, its box grown by `limit` (as [`grown_boxes`], bit for bit) and its own box.
+pub(crate) fn facet_boxes(nodes: &[[f64; 3]], facets: &Facets, limit: f64) -> Vec<FacetBoxes> {
+    facets
+        .tris
+        .iter()
+        .map(|t| {
+            let mut b = FacetBoxes {
+                grown: ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+                tight: ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+            };
+            for &n in t {
+                let x = nodes[n as usize];
+                for k in 0..3 {
+                    b.grown.0[k] = b.grown.0[k].min(x[k] - limit);
+                    b.grown.1[k] = b.grown.1[k].max(x[k] + limit);
+                    b.tight.0[k] = b.tight.0[k].min(x[k]);
+                    b.tight.1[k] = b.tight.1[k].max(x[k]);
+                }
+            }
+            b
+        })
+        .collect()
+}
+
+/// The squared distance from `x` to the box (`lo`, `hi`), a lower bound on the squared
+/// distance to anything inside it. Without branches: a point is below or above a box along
+/// an axis, never both, and the scan's candidates fall either way at random.
+#[inline(always)]
+pub(crate) fn box_distance2(x: &[f64; 3], lo: &[f64; 3], hi: &[f64; 3]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..3 {
+        let (below, above) = (lo[k] - x[k], x[k] - hi[k]);
+        let below = if below > 0.0 { below } else { 0.0 };
+        let above = if above > 0.0 { above } else { 0.0 };
+        s += below * below + above * above;
+    }
+    s
+}
+
 /// A facet grid kept across steps (see the module's notes). One per contact surface, shared
 /// by its screening, its mirror and its detection.
 pub struct FacetIndex {

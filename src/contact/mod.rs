@@ -21,7 +21,7 @@ pub mod mirror;
 
 use crate::geom::vec3::{cross, dot, sub};
 pub use facet_grid::{BoxIndex, FacetIndex};
-use facet_grid::{Planes, grown_boxes};
+use facet_grid::{FacetBoxes, box_distance2, facet_boxes, grown_boxes};
 
 /// A read/write view of a point set: positions, velocities, inverse masses (0 = fixed).
 pub struct Points<'a> {
@@ -108,24 +108,26 @@ pub fn closest_point_weights(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3])
 
 /// The nearest active facet to `xp` among `candidates` within `band`: (facet, distance²,
 /// signed distance along the facet normal, squared offset of the closest point from the
-/// projection on its plane); of equally near facets the first. The candidate of least lower
-/// bound goes first, and a facet whose bound exceeds the nearest so far (by more than
-/// round-off) cannot be nearer and is skipped. `near` is scratch space.
-#[allow(clippy::too_many_arguments)]
+/// projection on its plane); of equally near facets the first. A candidate counts when its
+/// box grown by `band` holds the point; the candidate nearest to the point by its own box
+/// goes first, and a facet whose box is farther than the nearest so far (by more than
+/// round-off) cannot be nearer and is skipped, as is one whose box is farther than the band.
+/// `near` is scratch space.
+///
+/// The box's distance is the lower bound because it is cheap (no plane, no square root; the
+/// plane's bound it replaces made the scan of a cell's candidates a fifth of the elastic-walls
+/// channel's step): the answer is the least (distance², facet) over the facets within the band
+/// either way, so the pairs found are the same bit for bit; only the number of exact distances
+/// taken changes (the same by axis-aligned walls, where box and plane bounds agree).
 fn nearest_facet(
     xp: &[f64; 3],
     nodes: &[[f64; 3]],
     facets: &Facets,
     candidates: &[u32],
-    boxes: &[([f64; 3], [f64; 3])],
-    planes: &Planes,
+    boxes: &[FacetBoxes],
     band: f64,
     near: &mut Vec<(u32, f64)>,
 ) -> Option<(u32, f64, f64, f64)> {
-    let inside = |f: u32| {
-        let (lo, hi) = boxes[f as usize];
-        (0..3).all(|k| xp[k] >= lo[k] && xp[k] <= hi[k])
-    };
     let exact = |f: u32| -> Option<(u32, f64, f64, f64)> {
         let [a, b, c] = facets.tris[f as usize].map(|n| nodes[n as usize]);
         let n = cross(sub(b, a), sub(c, a));
@@ -140,16 +142,37 @@ fn nearest_facet(
         let d = dot(rel, n) / len;
         (r2 <= band * band).then_some((f, r2, d, (r2 - d * d).max(0.0)))
     };
-    // The candidates whose boxes hold the point, with their lower bounds.
-    near.clear();
-    near.extend(
-        candidates
-            .iter()
-            .filter(|&&f| inside(f))
-            .map(|&f| (f, planes.bounds(xp, f as usize).0)),
-    );
-    let (seed, _) = *near.iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
     let slack = 1e-6 * band * band;
+    let keep = band * band + slack;
+    // The candidates within the band of their own boxes and whose grown boxes hold the
+    // point, with their lower bounds, and the one of least bound.
+    near.clear();
+    let mut seed = (u32::MAX, f64::INFINITY);
+    for &f in candidates {
+        let b = &boxes[f as usize];
+        let lower = box_distance2(xp, &b.tight.0, &b.tight.1);
+        if lower > keep {
+            continue;
+        }
+        let (lo, hi) = &b.grown;
+        let inside = (xp[0] >= lo[0])
+            & (xp[0] <= hi[0])
+            & (xp[1] >= lo[1])
+            & (xp[1] <= hi[1])
+            & (xp[2] >= lo[2])
+            & (xp[2] <= hi[2]);
+        if !inside {
+            continue;
+        }
+        if lower < seed.1 {
+            seed = (f, lower);
+        }
+        near.push((f, lower));
+    }
+    if seed.0 == u32::MAX {
+        return None;
+    }
+    let seed = seed.0;
     let mut best = exact(seed);
     for &(f, lower) in near.iter() {
         if f == seed || lower > best.map_or(band * band, |b| b.1) + slack {
@@ -200,23 +223,13 @@ pub fn sides_in(
     out: &mut [i8],
 ) {
     use rayon::prelude::*;
-    let boxes = grown_boxes(nodes, facets, band);
-    let planes = Planes::new(nodes, facets);
+    let boxes = facet_boxes(nodes, facets, band);
     let grid = index.grid(nodes, facets, band);
     out.par_iter_mut()
         .zip(points.par_iter())
         .with_min_len(1024)
         .for_each_init(Vec::new, |buf, (side, xp)| {
-            let near = nearest_facet(
-                xp,
-                nodes,
-                facets,
-                grid.candidates(xp),
-                &boxes,
-                &planes,
-                band,
-                buf,
-            );
+            let near = nearest_facet(xp, nodes, facets, grid.candidates(xp), &boxes, band, buf);
             if let Some((_, _, d, lateral2)) = near
                 && over.is_none_or(|tol| lateral2 <= tol * tol)
             {
@@ -235,8 +248,7 @@ pub fn facet_sides(
     band: f64,
     tol: f64,
 ) -> Vec<Option<(u32, i8)>> {
-    let boxes = grown_boxes(nodes, facets, band);
-    let planes = Planes::new(nodes, facets);
+    let boxes = facet_boxes(nodes, facets, band);
     let mut index = FacetIndex::new(0.0);
     let grid = index.grid(nodes, facets, band);
     let mut buf = Vec::new();
@@ -249,7 +261,6 @@ pub fn facet_sides(
                 facets,
                 grid.candidates(xp),
                 &boxes,
-                &planes,
                 band,
                 &mut buf,
             )
