@@ -13,6 +13,11 @@
 //! bed, then near one eroded top particle (what the coupling runs), and the markers' and held
 //! interior's rebuild that follows either. With `--bed-verlet --bed-interval k` the timed
 //! steps are whole cycles of the multi-rate Verlet bed (one force pass per k steps).
+//!
+//! Each round times the coupled step twice: reading the tractions every step (the phases
+//! are those steps'), and as the case runs it, where the probes run only in the steps whose
+//! tractions a probe row or a frame reads, one in [`CASE_PROBE_INTERVAL`]/Δt: those steps
+//! are timed unread and the probes of a read step added over that many steps.
 
 use std::fmt;
 use std::time::{Duration, Instant};
@@ -24,6 +29,10 @@ use super::{Boundaries, Wall, YBoundary};
 use crate::peri::bed::{Bed, BedSpec};
 use crate::peri::surface::{self, Dim};
 use crate::peri::{Pmb, Quadrature};
+
+/// The erosion case's `probe_interval` (`inputs/channel_erosion.toml`) [s]: the case reads
+/// the bed's tractions in one step per this interval.
+pub const CASE_PROBE_INTERVAL: f64 = 0.5;
 
 /// The erosion channel's fluid on `cells` over `layers` bed layers, from the tripped
 /// parabola above the bed (at rest inside it).
@@ -88,9 +97,11 @@ pub struct BedBenchReport {
     pub steps: usize,
     pub threads: usize,
     pub build: Duration,
-    /// Seconds per step of the fluid alone and of the coupled step, per round.
+    /// Seconds per step of the fluid alone, of the coupled step reading the tractions every
+    /// step and of the coupled step reading none, per round.
     pub fluid: Vec<f64>,
     pub coupled: Vec<f64>,
+    pub unread: Vec<f64>,
     /// Per coupled step over all rounds: tendency, Poisson, correction, forcing, probes,
     /// bed, surface [s].
     pub phases: [f64; 7],
@@ -98,6 +109,10 @@ pub struct BedBenchReport {
     /// interior, ghosts, markers and the load's sums; and the load's kick within the bed
     /// phase [s].
     pub forcing_parts: [f64; 7],
+    /// Within the bed phase per coupled step: the bond-force passes [s], and the passes per
+    /// step.
+    pub bond_pass: f64,
+    pub passes: f64,
     /// One surface detection over the whole bed [s].
     pub detect_global: f64,
     /// The detection near one eroded top particle [s] and the particles it re-detected.
@@ -165,7 +180,7 @@ impl fmt::Display for BedBenchReport {
         )?;
         writeln!(
             f,
-            "  coupled step:          {co:.4} s (rounds: {})",
+            "  coupled step, tractions read every step: {co:.4} s (rounds: {})",
             list(&self.coupled)
         )?;
         writeln!(
@@ -178,6 +193,26 @@ impl fmt::Display for BedBenchReport {
                     .iter()
                     .zip(&self.fluid)
                     .map(|(c, f)| c / f)
+                    .collect::<Vec<_>>()
+            )
+        )?;
+        let every = CASE_PROBE_INTERVAL / self.dt;
+        let un = min(&self.unread);
+        let case = un + self.phases[4] / every;
+        writeln!(
+            f,
+            "  coupled step as the case runs it (tractions read one step in {every:.1}, \
+             probe_interval {CASE_PROBE_INTERVAL} s): unread step {un:.4} s (rounds: {}) + \
+             probes {:.4} s / {every:.1} = {case:.4} s; / fluid {:.3} (per round: {})",
+            list(&self.unread),
+            self.phases[4],
+            case / fl,
+            list(
+                &self
+                    .unread
+                    .iter()
+                    .zip(&self.fluid)
+                    .map(|(c, f)| (c + self.phases[4] / every) / f)
                     .collect::<Vec<_>>()
             )
         )?;
@@ -197,6 +232,18 @@ impl fmt::Display for BedBenchReport {
              held interior {:.4} s, ghosts {:.4} s, markers and the load's sums {:.4} s; the \
              load's kick (in the bed phase) {:.4} s",
             q[0], q[1], q[2], q[3], q[4], q[5], q[6]
+        )?;
+        let rate = self.bonds as f64 * self.passes / self.bond_pass.max(f64::MIN_POSITIVE);
+        writeln!(
+            f,
+            "  bed by part:           bond-force passes {:.4} s ({:.3} per step, {rate:.3e} \
+             bond-updates/s counting both ends of the {} bonds, each evaluated once), the \
+             load's kick and drift {:.4} s, the rest (the Verlet kicks, drifts) {:.4} s",
+            self.bond_pass,
+            self.passes,
+            self.bonds,
+            q[6],
+            p[5] - self.bond_pass - q[6]
         )?;
         writeln!(
             f,
@@ -261,7 +308,7 @@ pub fn run(
     c.times = Default::default();
     c.ibm.times = Default::default();
     let broken0 = c.broken;
-    let (mut fl, mut co) = (Vec::new(), Vec::new());
+    let (mut fl, mut co, mut un) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..rounds {
         let t = Instant::now();
         for _ in 0..steps {
@@ -273,6 +320,15 @@ pub fn run(
             c.step(&mut coupled, &mut bed, dt);
         }
         co.push(t.elapsed().as_secs_f64() / steps as f64);
+        // The same steps unread, left out of the phases (those of the steps read).
+        let kept = (coupled.times, c.times, c.ibm.times);
+        let t = Instant::now();
+        for _ in 0..steps {
+            c.tractions_read = false;
+            c.step(&mut coupled, &mut bed, dt);
+        }
+        un.push(t.elapsed().as_secs_f64() / steps as f64);
+        (coupled.times, c.times, c.ibm.times) = kept;
     }
     let (markers, held) = (c.markers.len(), c.interior.len());
     // After the timed steps, on the deformed bed: a global detection, then one top particle
@@ -330,6 +386,9 @@ pub fn run(
         build,
         fluid: fl,
         coupled: co,
+        unread: un,
+        bond_pass: ct.bonds.as_secs_f64() / n,
+        passes: ct.passes as f64 / n,
         phases,
         forcing_parts,
         detect_global,

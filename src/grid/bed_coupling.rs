@@ -141,11 +141,9 @@ pub struct BedCoupling {
     /// spreading that the held points take back.
     held_mask: [Vec<f64>; 3],
     /// Per particle: Σ u_n ΔV over the fluid inside it after the last projection [m⁴/s]
-    /// (None until measured on the current interior).
+    /// (None until measured on the current interior; zero for the fixed particles, whose
+    /// load no one reads).
     pub inside: Option<Vec<[f64; 3]>>,
-    /// Per component and particle: the fluid's momentum inside it now (a buffer of
-    /// [`BedCoupling::kick`]).
-    now: [Vec<f64>; 3],
     /// The markers of the current sub-stage (positions and velocities at its start).
     stage_markers: Markers,
     /// The fluid's mesh and y periodicity, for rebuilding the held points.
@@ -170,8 +168,25 @@ pub struct CouplingTimes {
     /// [`Ibm::force_holding`] (whose parts are [`Ibm::times`]).
     pub markers: Duration,
     /// Within the bed's sub-stages: the load by the forcing, the fluid's momentum inside the
-    /// bed and the kick ([`BedLoad::Forcing`]).
+    /// bed and the kick ([`BedLoad::Forcing`]), with the Verlet bed's drift that follows it.
     pub kick: Duration,
+    /// Within the bed's sub-stages: the bond-force passes ([`Bed::compute_forces`]).
+    pub bonds: Duration,
+    /// The bond-force passes counted in `bonds`.
+    pub passes: usize,
+}
+
+/// Particles per parallel job of the passes over the bed.
+const PARTICLES_PER_JOB: usize = 4096;
+
+/// The fluid's velocity components and its cell volume ΔV (what the momentum inside the bed
+/// sums).
+fn fields_and_cell(fluid: &Fluid) -> ([&[f64]; 3], f64) {
+    let m = &fluid.mesh;
+    (
+        [&fluid.u[..], &fluid.v[..], &fluid.w[..]],
+        m.dx * m.dy * m.dzf[1],
+    )
 }
 
 /// The grid spacing a marker's face is thickened by: Δx on cubic cells, else (ΔxΔyΔz)^⅓.
@@ -214,7 +229,6 @@ impl BedCoupling {
             gain: Default::default(),
             held_mask: Default::default(),
             inside: None,
-            now: Default::default(),
             stage_markers: Markers::default(),
             mesh: fluid.mesh.clone(),
             y_periodic: bed_interior::y_periodic(fluid),
@@ -229,11 +243,19 @@ impl BedCoupling {
     /// correction's difference (the load by the forcing only).
     pub fn measure_inside(&mut self, fluid: &Fluid, bed: &Bed) {
         self.inside = (self.load == BedLoad::Forcing).then(|| {
-            let now = &mut self.now;
-            self.interior.momentum(fluid, bed.len(), now);
-            (0..bed.len())
-                .map(|i| std::array::from_fn(|q| now[q][i]))
-                .collect()
+            let (fields, cell) = fields_and_cell(fluid);
+            let fixed = bed.fixed();
+            let mut inside = vec![[0.0; 3]; bed.len()];
+            inside[fixed..]
+                .par_chunks_mut(PARTICLES_PER_JOB)
+                .enumerate()
+                .for_each(|(b, chunk)| {
+                    let from = fixed + b * PARTICLES_PER_JOB;
+                    for (q, m) in chunk.iter_mut().enumerate() {
+                        *m = self.interior.momentum_of(fields, cell, from + q);
+                    }
+                });
+            inside
         });
     }
 
@@ -285,7 +307,13 @@ impl BedCoupling {
 
     /// The markers at the bed's current state.
     pub fn marker_set(&self, bed: &Bed) -> Markers {
-        let vol = self.marker_volume;
+        let mut m = Markers::default();
+        self.marker_set_into(bed, &mut m);
+        m
+    }
+
+    /// [`BedCoupling::marker_set`] into `out`, its allocations kept.
+    fn marker_set_into(&self, bed: &Bed, out: &mut Markers) {
         let r = self.retraction;
         let n = &self.surface.normal;
         let at = |i: usize| {
@@ -296,11 +324,12 @@ impl BedCoupling {
                 std::array::from_fn(|q| x[q] - r * n[i][q])
             }
         };
-        Markers {
-            x: self.markers.iter().map(|&i| at(i)).collect(),
-            v: self.markers.iter().map(|&i| bed.v[i]).collect(),
-            volume: vec![vol; self.markers.len()],
-        }
+        out.x.clear();
+        out.x.extend(self.markers.iter().map(|&i| at(i)));
+        out.v.clear();
+        out.v.extend(self.markers.iter().map(|&i| bed.v[i]));
+        out.volume.clear();
+        out.volume.resize(self.markers.len(), self.marker_volume);
     }
 
     /// The forcing of sub-stage s on the fluid's predicted velocity (between
@@ -311,6 +340,8 @@ impl BedCoupling {
             if !self.primed {
                 let broke = bed.compute_forces();
                 self.primed = true;
+                self.times.bonds += t.elapsed();
+                self.times.passes += 1;
                 self.times.solid += t.elapsed();
                 if broke > 0 {
                     self.after_breaks(fluid, bed, broke);
@@ -324,12 +355,19 @@ impl BedCoupling {
         }
         let bed = &*bed;
         let t0 = Instant::now();
-        self.stage_markers = self.marker_set(bed);
+        let mut mk = std::mem::take(&mut self.stage_markers);
+        self.marker_set_into(bed, &mut mk);
+        self.stage_markers = mk;
         let forcing = self.load == BedLoad::Forcing;
         for g in &mut self.gain {
-            g.clear();
-            if forcing {
-                g.resize(bed.len(), 0.0);
+            if forcing && g.len() == bed.len() {
+                g.par_chunks_mut(PARTICLES_PER_JOB)
+                    .for_each(|c| c.fill(0.0));
+            } else {
+                g.clear();
+                if forcing {
+                    g.resize(bed.len(), 0.0);
+                }
             }
         }
         self.times.markers += t0.elapsed();
@@ -386,25 +424,11 @@ impl BedCoupling {
     /// scheme, in full.
     pub fn solid_stage(&mut self, fluid: &Fluid, bed: &mut Bed, s: usize, dt: f64) -> usize {
         let t0 = Instant::now();
-        let rho = self.fluid_density;
-        let lp = self.probe_length;
         let inv = 1.0 / bed.spec.spacing;
-        // The probes start at the particles (not at retracted markers): the bed has not
-        // moved since the forcing.
         let forcing = self.load == BedLoad::Forcing;
         let last = s == RK3.len() - 1;
         if !forcing || (last && self.tractions_read) {
-            let mk = &self.stage_markers;
-            self.traction = self
-                .markers
-                .par_iter()
-                .zip(&mk.v)
-                .map(|(&i, v)| {
-                    let x = bed.position(i);
-                    let n = self.surface.normal[i];
-                    traction_with_length(fluid, x, n, *v, lp).map(|t| rho * t)
-                })
-                .collect();
+            self.traction = self.probe(fluid, bed, &self.stage_markers.v);
         } else {
             self.traction.clear();
         }
@@ -435,9 +459,10 @@ impl BedCoupling {
         self.times.probes += t1 - t0;
         let broke = if verlet {
             if forcing {
-                self.kick(fluid, bed);
+                self.kick(fluid, bed, Some(cs * dt));
+            } else {
+                bed.drift(cs * dt);
             }
-            bed.drift(cs * dt);
             if s == RK3.len() - 1 {
                 bed.time += dt;
                 self.cycle.steps += 1;
@@ -451,9 +476,12 @@ impl BedCoupling {
                 0
             }
         } else {
+            let t = Instant::now();
             let broke = bed.stage(s, dt);
+            self.times.bonds += t.elapsed();
+            self.times.passes += 1;
             if forcing {
-                self.kick(fluid, bed);
+                self.kick(fluid, bed, None);
             }
             broke
         };
@@ -471,6 +499,7 @@ impl BedCoupling {
     /// made up to ½K a_n first, and the probed load's mean (weights c_sΔt/K̂) rescaled by
     /// K̂/K, so that each force acts for its share of the cycle. Returns the bonds broken.
     fn close_cycle(&mut self, bed: &mut Bed) -> usize {
+        let t = Instant::now();
         let VerletCycle {
             elapsed, planned, ..
         } = std::mem::take(&mut self.cycle);
@@ -484,6 +513,8 @@ impl BedCoupling {
             }
         }
         let broke = bed.compute_forces();
+        self.times.bonds += t.elapsed();
+        self.times.passes += 1;
         bed.kick(0.5 * elapsed);
         broke
     }
@@ -501,36 +532,76 @@ impl BedCoupling {
         self.times.surface += t.elapsed();
     }
 
+    /// The probed tractions on the markers, each probe starting at its particle (not at a
+    /// retracted marker: the bed has not moved since the forcing) and moving with the
+    /// markers' velocity `v` [Pa].
+    fn probe(&self, fluid: &Fluid, bed: &Bed, v: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        let (rho, lp) = (self.fluid_density, self.probe_length);
+        self.markers
+            .par_iter()
+            .zip(v)
+            .map(|(&i, v)| {
+                let x = bed.position(i);
+                let n = self.surface.normal[i];
+                traction_with_length(fluid, x, n, *v, lp).map(|t| rho * t)
+            })
+            .collect()
+    }
+
+    /// The tractions of a step that did not read them (empty after it), probed at the
+    /// current state with the particles' velocities: what a failure frame shows.
+    pub fn probe_if_unread(&mut self, fluid: &Fluid, bed: &Bed) {
+        if self.traction.is_empty() && !self.markers.is_empty() {
+            let v: Vec<[f64; 3]> = self.markers.iter().map(|&i| bed.v[i]).collect();
+            self.traction = self.probe(fluid, bed, &v);
+        }
+    }
+
     /// The load by the forcing: each free particle's velocity change of the sub-stage, from
     /// the momentum its markers and held points gave the fluid and the change of the fluid's
-    /// momentum inside it since the last projection (the module's formula).
-    fn kick(&mut self, fluid: &Fluid, bed: &mut Bed) {
+    /// momentum inside it since the last projection (the module's formula); with `drift`
+    /// = Some(h) the Verlet bed's drift u += h v follows in the same pass (as
+    /// [`Bed::drift`], on every free particle).
+    fn kick(&mut self, fluid: &Fluid, bed: &mut Bed, drift: Option<f64>) {
         let t = Instant::now();
         let n = bed.len();
-        let now = &mut self.now;
-        self.interior.momentum(fluid, n, now);
+        let (fields, cell) = fields_and_cell(fluid);
         let scale = self.fluid_density / (bed.spec.material.density * bed.spec.spacing.powi(3));
-        let (now, gain, fixed) = (&*now, &self.gain, bed.fixed());
+        let (interior, gain, fixed) = (&self.interior, &self.gain, bed.fixed());
         let measured = self.inside.is_some();
         let inside = self.inside.get_or_insert_with(|| vec![[0.0; 3]; n]);
         let detached = &bed.detached;
-        inside
-            .par_iter_mut()
-            .zip(bed.v.par_iter_mut())
+        // In chunks of particles with plain loops inside: a per-particle parallel iterator
+        // costs as much again here, where each particle sums a few points only.
+        let job = PARTICLES_PER_JOB;
+        inside[fixed..]
+            .par_chunks_mut(job)
+            .zip(bed.v[fixed..].par_chunks_mut(job))
+            .zip(bed.u[fixed..].par_chunks_mut(job))
             .enumerate()
-            .for_each(|(i, (before, v))| {
-                let now = [now[0][i], now[1][i], now[2][i]];
-                if i >= fixed && !detached[i] {
-                    let change = if measured {
-                        std::array::from_fn(|q| now[q] - before[q])
-                    } else {
-                        [0.0; 3]
-                    };
-                    for q in 0..3 {
-                        v[q] += scale * (change[q] - gain[q][i]);
+            .for_each(|(b, ((inside, vs), us))| {
+                let from = fixed + b * job;
+                let it = inside.iter_mut().zip(vs.iter_mut()).zip(us.iter_mut());
+                for (q, ((before, v), u)) in it.enumerate() {
+                    let i = from + q;
+                    let now = interior.momentum_of(fields, cell, i);
+                    if !detached[i] {
+                        let change = if measured {
+                            std::array::from_fn(|q| now[q] - before[q])
+                        } else {
+                            [0.0; 3]
+                        };
+                        for q in 0..3 {
+                            v[q] += scale * (change[q] - gain[q][i]);
+                        }
+                    }
+                    *before = now;
+                    if let Some(h) = drift {
+                        for q in 0..3 {
+                            u[q] += h * v[q];
+                        }
                     }
                 }
-                *before = now;
             });
         self.times.kick += t.elapsed();
     }

@@ -104,4 +104,12 @@ impl Interaction for BedIbm {
             }
         }
     }
+
+    fn before_failure(&mut self, parts: &mut [Box<dyn Part>]) {
+        if let Some((f, b)) = pair(parts, self.fluid, self.bed)
+            && let Some(c) = &mut b.coupling
+        {
+            c.probe_if_unread(&f.fluid, &b.bed);
+        }
+    }
 }

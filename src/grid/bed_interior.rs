@@ -28,13 +28,74 @@ use super::fluid::Fluid;
 use super::mesh::Mesh;
 use crate::peri::bed::Bed;
 
-/// The held points of each velocity component, (grid index, bed particle), and the measured
-/// ones, (grid index, particle, weight): those of the marker particles' cells behind their
-/// surface, and the interior's when it is not held.
+/// The held points of each velocity component, (grid index, bed particle), and, listed per
+/// free particle ([`Inside`]), the points inside it: its held points and the measured ones
+/// (those of the marker particles' cells behind their surface, weighted, and the interior's
+/// when it is not held).
 #[derive(Debug, Clone, Default)]
 pub struct Interior {
     points: [Vec<(usize, usize)>; 3],
-    measured: [Vec<(usize, usize, f64)>; 3],
+    inside: Inside,
+}
+
+/// The points inside each free particle (from the bed's first free one), per particle and
+/// component in the order of the component's lists (its held points, then its measured
+/// ones): the fluid whose momentum the load by the forcing needs, read particle by particle
+/// in one pass (the fixed layers' points, whose sums no one reads, left out).
+#[derive(Debug, Clone, Default)]
+struct Inside {
+    /// The bed's first free particle.
+    first: usize,
+    /// Start of particle p's list of component c at 3 (p − first) + c, one more at the end.
+    start: Vec<u32>,
+    /// Grid index and weight (1 for a held point) of each listed point.
+    index: Vec<u32>,
+    weight: Vec<f64>,
+}
+
+impl Inside {
+    /// The lists of the particles from `first` on (of `particles`), held points first.
+    fn build(
+        first: usize,
+        particles: usize,
+        points: &[Vec<(usize, usize)>; 3],
+        measured: &[Vec<(usize, usize, f64)>; 3],
+    ) -> Self {
+        let slots = 3 * particles.saturating_sub(first);
+        let slot = |p: usize, c: usize| (p >= first).then(|| 3 * (p - first) + c);
+        let mut count = vec![0u32; slots + 1];
+        for c in 0..3 {
+            let held = points[c].iter().map(|q| q.1);
+            for p in held.chain(measured[c].iter().map(|q| q.1)) {
+                if let Some(k) = slot(p, c) {
+                    count[k + 1] += 1;
+                }
+            }
+        }
+        for k in 0..slots {
+            count[k + 1] += count[k];
+        }
+        let total = count[slots] as usize;
+        let (mut index, mut weight) = (vec![0u32; total], vec![0.0; total]);
+        let mut next = count.clone();
+        let grid = |n: usize| u32::try_from(n).expect("a grid of fewer than 2³² points");
+        for c in 0..3 {
+            let held = points[c].iter().map(|&(n, p)| (n, p, 1.0));
+            for (n, p, w) in held.chain(measured[c].iter().copied()) {
+                if let Some(k) = slot(p, c) {
+                    let at = next[k] as usize;
+                    (index[at], weight[at]) = (grid(n), w);
+                    next[k] += 1;
+                }
+            }
+        }
+        Inside {
+            first,
+            start: count,
+            index,
+            weight,
+        }
+    }
 }
 
 /// Staggered offset of each component along each axis, in cells (as the forcing's): point i
@@ -132,10 +193,9 @@ impl Interior {
             (pts, measured)
         });
         let [a, b, c] = lists;
-        Interior {
-            points: [a.0, b.0, c.0],
-            measured: [a.1, b.1, c.1],
-        }
+        let (points, measured) = ([a.0, b.0, c.0], [a.1, b.1, c.1]);
+        let inside = Inside::build(bed.fixed(), bed.len(), &points, &measured);
+        Interior { points, inside }
     }
 
     /// No point held.
@@ -143,25 +203,29 @@ impl Interior {
         self.points.iter().all(Vec::is_empty)
     }
 
-    /// Σ w u_n ΔV over the points inside each of the bed's `particles`, held (w = 1) or
-    /// measured, per component into `out[c]` (indexed by particle; its allocation kept)
-    /// [m⁴/s]. The components run in parallel, each summed in its points' order, the held
-    /// points first.
-    pub fn momentum(&self, fluid: &Fluid, particles: usize, out: &mut [Vec<f64>; 3]) {
-        let mesh = &fluid.mesh;
-        let cell = mesh.dx * mesh.dy * mesh.dzf[1];
-        let fields = [&fluid.u, &fluid.v, &fluid.w];
-        out.par_iter_mut().enumerate().for_each(|(c, s)| {
+    /// Σ w u_n ΔV over the points inside free particle p (held, w = 1, or measured), per
+    /// component [m⁴/s]: each summed in its points' order, the held points first; zero for
+    /// a fixed particle. `fields` are the fluid's u, v, w and `cell` ΔV.
+    #[inline]
+    pub fn momentum_of(&self, fields: [&[f64]; 3], cell: f64, p: usize) -> [f64; 3] {
+        let l = &self.inside;
+        let Some(start) = p
+            .checked_sub(l.first)
+            .and_then(|q| l.start.get(3 * q..3 * q + 4))
+        else {
+            return [0.0; 3];
+        };
+        let mut m = [0.0; 3];
+        for c in 0..3 {
+            let (a, b) = (start[c] as usize, start[c + 1] as usize);
             let f = fields[c];
-            s.clear();
-            s.resize(particles, 0.0);
-            for &(n, p) in &self.points[c] {
-                s[p] += f[n] * cell;
+            let mut s = 0.0;
+            for (&n, &w) in l.index[a..b].iter().zip(&l.weight[a..b]) {
+                s += w * f[n as usize] * cell;
             }
-            for &(n, p, w) in &self.measured[c] {
-                s[p] += w * f[n] * cell;
-            }
-        });
+            m[c] = s;
+        }
+        m
     }
 
     /// The held points of component c: (grid index, bed particle).

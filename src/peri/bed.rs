@@ -405,7 +405,8 @@ impl Bed {
     /// not depend on the thread count. Fixed particles deeper than a horizon below the free
     /// ones are skipped (no free neighbour); the upper fixed layers evaluate their bonds to
     /// free particles only (a fixed–fixed bond never stretches), and fixed particles keep
-    /// a zero acceleration.
+    /// a zero acceleration, so a buffer holds only the free layers it reaches (none of the
+    /// fixed ones, none above the top).
     pub fn compute_forces(&mut self) -> usize {
         let (c, s0, rho) = (
             self.spec.material.c,
@@ -417,7 +418,14 @@ impl Bed {
         let reach = self.stencil.iter().map(|o| o.cells[2]).max().unwrap_or(0) as usize;
         let layer = self.spec.cells[0] * self.spec.cells[1];
         let first = self.spec.fixed_layers.saturating_sub(reach);
-        let span = (reach + 1) * layer;
+        // Job b's buffer: the free layers lo(b)..=hi(b) it reaches, from at[b − first].
+        let fixed_layers = self.spec.fixed_layers;
+        let lo = |b: usize| b.max(fixed_layers);
+        let hi = |b: usize| (b + reach).min(nz - 1);
+        let mut at = vec![0];
+        for b in first..nz {
+            at.push(at[b - first] + (hi(b) + 1).saturating_sub(lo(b)) * layer);
+        }
         let twin_of = self.stencil.len() - 1;
         let half = (self.stencil.len() / 2) as u8;
         let zeta = self.damping;
@@ -428,7 +436,14 @@ impl Bed {
             .map(|o| (c * o.weight, 1.0 / o.length))
             .collect();
         let mut scratch = std::mem::take(&mut self.scratch);
-        scratch.resize((nz - first) * span, [0.0; 3]);
+        scratch.resize(at[nz - first], [0.0; 3]);
+        let mut buffers = Vec::with_capacity(nz - first);
+        let mut rest = &mut scratch[..];
+        for b in first..nz {
+            let (buf, tail) = rest.split_at_mut(at[b + 1 - first] - at[b - first]);
+            buffers.push(buf);
+            rest = tail;
+        }
         let (u, v, st, nb, en, br, off, bf, cr) = (
             &self.u,
             &self.v,
@@ -440,11 +455,12 @@ impl Bed {
             &self.body_force,
             &self.cracked,
         );
-        let broke: usize = scratch
-            .par_chunks_mut(span)
+        let broke: usize = buffers
+            .into_par_iter()
             .enumerate()
             .map(|(b, buf)| {
                 let base = (first + b) * layer;
+                let from = lo(first + b) * layer;
                 buf.fill([0.0; 3]);
                 let mut broke = 0;
                 for i in base..base + layer {
@@ -486,15 +502,17 @@ impl Bed {
                             continue;
                         }
                         let g = cw * s / l;
-                        let bj = &mut buf[j - base];
+                        let bj = &mut buf[j - from];
                         for r in 0..3 {
                             acc[r] += g * d[r];
                             bj[r] -= g * d[r];
                         }
                     }
-                    let bi = &mut buf[i - base];
-                    for r in 0..3 {
-                        bi[r] += acc[r];
+                    if i >= fixed {
+                        let bi = &mut buf[i - from];
+                        for r in 0..3 {
+                            bi[r] += acc[r];
+                        }
                     }
                 }
                 broke
@@ -510,7 +528,7 @@ impl Bed {
                 let z = i / layer;
                 let mut f = [0.0; 3];
                 for b in z.saturating_sub(reach).max(first)..=z {
-                    let p = scratch_ref[(b - first) * span + i - b * layer];
+                    let p = scratch_ref[at[b - first] + i - lo(b) * layer];
                     for r in 0..3 {
                         f[r] += p[r];
                     }

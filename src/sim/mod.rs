@@ -754,6 +754,11 @@ impl Simulation {
         if self.write_files {
             let _ = std::fs::create_dir_all(&self.out_dir);
         }
+        if self.write_files {
+            for c in &mut self.interactions {
+                c.before_failure(&mut self.parts);
+            }
+        }
         if let Some(p) = self.parts.get(part).filter(|_| self.write_files)
             && let Ok(written) = p.write_failure(&self.out_dir, &f)
         {

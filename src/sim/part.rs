@@ -278,6 +278,9 @@ pub trait Interaction: Send {
     /// In every sub-stage of a staged scene, after the parts' correct (a solid advanced from
     /// the fluid's projected state).
     fn after_stage(&mut self, _parts: &mut [Box<dyn Part>], _s: usize, _dt: f64) {}
+    /// Before a failure frame is written: what a frame shows that the interaction computes
+    /// only when read (the bed's probed tractions of a step that did not read them).
+    fn before_failure(&mut self, _parts: &mut [Box<dyn Part>]) {}
     /// The two parts this interaction joins node to node (a tie): with subcycling they take
     /// the same substeps and the interaction acts again at every substep.
     fn joins(&self) -> Option<[usize; 2]> {

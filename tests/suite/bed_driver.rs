@@ -641,3 +641,42 @@ fn unread_steps_probe_nothing_and_change_nothing() {
     assert_eq!(flat(&fa.p), flat(&fb.p), "fluid p");
     assert!(ca.traction.iter().any(|t| t[0] > 0.0), "the lid's shear");
 }
+
+/// A failure frame shows the tractions even after a step that did not read them: the
+/// driver's `before_failure` lets the ibm interaction probe them at the current state
+/// (otherwise the frame's `traction` would be zeros). Against the library coupling reading
+/// every step: the probes then move with the markers' velocities at the last sub-stage's
+/// start, the failure's with the particles' at its end; the bed's velocity is a small part
+/// of the lid's 1 m/s at the tip, so the mean shear agrees within 2 %.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn failure_frame_after_an_unread_step_shows_the_tractions() {
+    let dir = common::tempdir();
+    let mut sim = common::build(COUETTE, &[], dir.path());
+    sim.initialise().expect("initialise");
+    let (mut f, mut bed, mut c) = library_couette();
+    for _ in 0..10 {
+        let dt = f.stable_dt().min(0.9 * bed.stable_dt());
+        for p in &mut sim.parts {
+            p.before_step(false);
+        }
+        sim.step_once(dt).expect("step");
+        c.step(&mut f, &mut bed, dt);
+    }
+    let unread = |sim: &Simulation| parts(sim).1.coupling.as_ref().unwrap().traction.clone();
+    assert!(unread(&sim).is_empty(), "an unread step probes nothing");
+    for i in &mut sim.interactions {
+        i.before_failure(&mut sim.parts);
+    }
+    let probed = unread(&sim);
+    assert_eq!(probed.len(), c.traction.len());
+    let mean = |t: &[[f64; 3]]| t.iter().map(|t| t[0]).sum::<f64>() / t.len() as f64;
+    let (a, b) = (mean(&probed), mean(&c.traction));
+    println!("mean shear: failure probe {a:.6e} Pa, read step {b:.6e} Pa");
+    assert!(b > 0.0 && (a - b).abs() <= 0.02 * b, "{a} against {b}");
+    // A second call keeps what was probed.
+    for i in &mut sim.interactions {
+        i.before_failure(&mut sim.parts);
+    }
+    assert_eq!(bits(&unread(&sim)), bits(&probed));
+}

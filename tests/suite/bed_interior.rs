@@ -461,3 +461,37 @@ fn forcing_does_not_depend_on_the_thread_count() {
         assert!(run(threads) == one, "{threads} threads differ from one");
     }
 }
+
+/// The fluid's momentum inside a free particle that is not a marker (what the load by the
+/// forcing's kick reads, one pass over the free particles) is its held points' u_n ΔV summed
+/// in the held list's order, to the bit; a fixed particle's is zero (no one reads it), a
+/// marker particle's comes from the measured points of its cell behind the surface.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
+fn momentum_inside_a_particle_is_its_points_summed_in_order() {
+    let (bed, f, c, _) = deformed_bench_bed();
+    let m = &f.mesh;
+    let cell = m.dx * m.dy * m.dzf[1];
+    let fields = [&f.u[..], &f.v[..], &f.w[..]];
+    let mut held = vec![[0.0f64; 3]; bed.len()];
+    for (q, field) in fields.iter().enumerate() {
+        for &(n, p) in c.interior.points(q) {
+            held[p][q] += field[n] * cell;
+        }
+    }
+    let bits = |v: [f64; 3]| v.map(f64::to_bits);
+    let (mut interior, mut measured) = (0, 0);
+    for (p, &h) in held.iter().enumerate() {
+        let got = c.interior.momentum_of(fields, cell, p);
+        if p < bed.fixed() {
+            assert_eq!(got, [0.0; 3], "fixed particle {p}");
+        } else if c.markers.binary_search(&p).is_ok() {
+            assert_eq!(h, [0.0; 3], "a marker's cell is not held");
+            measured += usize::from(got.iter().any(|&x| x != 0.0));
+        } else {
+            assert_eq!(bits(got), bits(h), "particle {p}");
+            interior += 1;
+        }
+    }
+    assert!(interior > 0 && measured > 0, "{interior} {measured}");
+}

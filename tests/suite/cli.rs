@@ -491,8 +491,10 @@ fn bench_grid_bed_reports_phases() {
     let stdout = rupture_ok(&args("5"));
     for word in [
         "fluid-only step",
-        "coupled step",
+        "coupled step, tractions read every step",
+        "coupled step as the case runs it",
         "coupled / fluid",
+        "bond-updates/s",
         "forcing",
         "probes",
         "bed 0.",
@@ -503,7 +505,7 @@ fn bench_grid_bed_reports_phases() {
     // The mean of the coupled rounds against the phases' sum (their mean over the rounds).
     let line = stdout
         .lines()
-        .find(|l| l.contains("coupled step:"))
+        .find(|l| l.contains("tractions read every step:"))
         .unwrap();
     let rounds: Vec<f64> = line
         .split("rounds:")
