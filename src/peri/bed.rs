@@ -405,8 +405,7 @@ impl Bed {
     /// not depend on the thread count. Fixed particles deeper than a horizon below the free
     /// ones are skipped (no free neighbour); the upper fixed layers evaluate their bonds to
     /// free particles only (a fixed–fixed bond never stretches), and fixed particles keep
-    /// a zero acceleration, so a buffer holds only the free layers it reaches (none of the
-    /// fixed ones, none above the top).
+    /// a zero acceleration.
     pub fn compute_forces(&mut self) -> usize {
         let (c, s0, rho) = (
             self.spec.material.c,
@@ -418,14 +417,7 @@ impl Bed {
         let reach = self.stencil.iter().map(|o| o.cells[2]).max().unwrap_or(0) as usize;
         let layer = self.spec.cells[0] * self.spec.cells[1];
         let first = self.spec.fixed_layers.saturating_sub(reach);
-        // Job b's buffer: the free layers lo(b)..=hi(b) it reaches, from at[b − first].
-        let fixed_layers = self.spec.fixed_layers;
-        let lo = |b: usize| b.max(fixed_layers);
-        let hi = |b: usize| (b + reach).min(nz - 1);
-        let mut at = vec![0];
-        for b in first..nz {
-            at.push(at[b - first] + (hi(b) + 1).saturating_sub(lo(b)) * layer);
-        }
+        let span = (reach + 1) * layer;
         let twin_of = self.stencil.len() - 1;
         let half = (self.stencil.len() / 2) as u8;
         let zeta = self.damping;
@@ -436,14 +428,7 @@ impl Bed {
             .map(|o| (c * o.weight, 1.0 / o.length))
             .collect();
         let mut scratch = std::mem::take(&mut self.scratch);
-        scratch.resize(at[nz - first], [0.0; 3]);
-        let mut buffers = Vec::with_capacity(nz - first);
-        let mut rest = &mut scratch[..];
-        for b in first..nz {
-            let (buf, tail) = rest.split_at_mut(at[b + 1 - first] - at[b - first]);
-            buffers.push(buf);
-            rest = tail;
-        }
+        scratch.resize((nz - first) * span, [0.0; 3]);
         let (u, v, st, nb, en, br, off, bf, cr) = (
             &self.u,
             &self.v,
@@ -455,12 +440,11 @@ impl Bed {
             &self.body_force,
             &self.cracked,
         );
-        let broke: usize = buffers
-            .into_par_iter()
+        let broke: usize = scratch
+            .par_chunks_mut(span)
             .enumerate()
             .map(|(b, buf)| {
                 let base = (first + b) * layer;
-                let from = lo(first + b) * layer;
                 buf.fill([0.0; 3]);
                 let mut broke = 0;
                 for i in base..base + layer {
@@ -502,17 +486,15 @@ impl Bed {
                             continue;
                         }
                         let g = cw * s / l;
-                        let bj = &mut buf[j - from];
+                        let bj = &mut buf[j - base];
                         for r in 0..3 {
                             acc[r] += g * d[r];
                             bj[r] -= g * d[r];
                         }
                     }
-                    if i >= fixed {
-                        let bi = &mut buf[i - from];
-                        for r in 0..3 {
-                            bi[r] += acc[r];
-                        }
+                    let bi = &mut buf[i - base];
+                    for r in 0..3 {
+                        bi[r] += acc[r];
                     }
                 }
                 broke
@@ -528,7 +510,7 @@ impl Bed {
                 let z = i / layer;
                 let mut f = [0.0; 3];
                 for b in z.saturating_sub(reach).max(first)..=z {
-                    let p = scratch_ref[at[b - first] + i - lo(b) * layer];
+                    let p = scratch_ref[(b - first) * span + i - b * layer];
                     for r in 0..3 {
                         f[r] += p[r];
                     }
