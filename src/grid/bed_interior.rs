@@ -83,7 +83,9 @@ impl Inside {
         let mut next = count.clone();
         let grid = |n: usize| u32::try_from(n).expect("a grid of fewer than 2³² points");
         for c in 0..3 {
-            let held = points[c].iter().map(|&(n, p)| (n as usize, p as usize, 1.0));
+            let held = points[c]
+                .iter()
+                .map(|&(n, p)| (n as usize, p as usize, 1.0));
             for (n, p, w) in held.chain(measured[c].iter().copied()) {
                 if let Some(k) = slot(p, c) {
                     let at = next[k] as usize;

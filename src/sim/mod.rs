@@ -753,8 +753,6 @@ impl Simulation {
         let mut files: Vec<String> = Vec::new();
         if self.write_files {
             let _ = std::fs::create_dir_all(&self.out_dir);
-        }
-        if self.write_files {
             for c in &mut self.interactions {
                 c.before_failure(&mut self.parts);
             }
