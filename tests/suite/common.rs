@@ -77,6 +77,17 @@ region.box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }
 vtk = false
 "#;
 
+/// Sets the density (and the predictor's) of every particle of [`water_block`]'s liquid to
+/// `rho` at its position, before `initialise`.
+pub fn set_block_densities(sim: &mut Simulation, rho: impl Fn(&[f64; 3]) -> f64) {
+    let l = &mut water_block(sim).liquid;
+    for i in 0..l.len() {
+        let r = rho(&l.x[i]);
+        l.rho[i] = r;
+        l.rhop[i] = r;
+    }
+}
+
 /// The liquid of a scene whose first part is a 3-D Wendland C2 SPH system ([`WATER_BLOCK`]).
 pub fn water_block(
     sim: &mut Simulation,

@@ -371,15 +371,10 @@ fn density_diffusion_keeps_a_cavitated_spray_positive() {
         &["sph.density_diffusion=0.1", "sph.cavitation_pressure=0.0"],
         out.path(),
     );
-    {
-        let l = &mut common::water_block(&mut sim).liquid;
-        for i in 0..l.len() {
-            let parity: i64 = l.x[i].iter().map(|x| (x / dx).floor() as i64).sum();
-            let rho = if parity % 2 == 0 { low } else { high };
-            l.rho[i] = rho;
-            l.rhop[i] = rho;
-        }
-    }
+    common::set_block_densities(&mut sim, |x| {
+        let parity: i64 = x.iter().map(|x| (x / dx).floor() as i64).sum();
+        if parity % 2 == 0 { low } else { high }
+    });
     sim.initialise().unwrap();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut steps = 0;
@@ -488,14 +483,7 @@ fn a_cavitated_spray_pulls_as_the_liquid_at_a_negative_floor() {
             &["sph.cavitation_pressure=-1.0e6"],
             out.path(),
         );
-        {
-            let l = &mut common::water_block(&mut sim).liquid;
-            for i in 0..l.len() {
-                let r = rho(&l.x[i]);
-                l.rho[i] = r;
-                l.rhop[i] = r;
-            }
-        }
+        common::set_block_densities(&mut sim, rho);
         sim.initialise().unwrap();
         let dt = sim.dt();
         let l = &common::water_block(&mut sim).liquid;

@@ -13,14 +13,7 @@ fn two_halves(low: f64, high: f64, overrides: &[&str]) -> rupture::sim::Simulati
     let mut set = vec!["sph.density_diffusion=0.1", "material[0].eos=\"tait\""];
     set.extend_from_slice(overrides);
     let mut sim = common::build(common::WATER_BLOCK, &set, out.path());
-    {
-        let l = &mut common::water_block(&mut sim).liquid;
-        for i in 0..l.len() {
-            let rho = if l.x[i][0] < 0.01 { low } else { high };
-            l.rho[i] = rho;
-            l.rhop[i] = rho;
-        }
-    }
+    common::set_block_densities(&mut sim, |x| if x[0] < 0.01 { low } else { high });
     sim.initialise().unwrap();
     sim
 }

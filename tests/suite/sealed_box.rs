@@ -217,40 +217,15 @@ fn sealed_liquid_box_held_by_a_shell_keeps_its_pressure() {
 /// density in 2p/ρ the spray was pulled ρ_floor/ρ = 33–66 times as hard.
 #[test]
 fn a_cavitated_particle_is_pulled_by_the_mirror_as_the_liquid_at_the_floor() {
-    use rupture::sph::system::System;
-    const BLOCK: &str = r#"
-[run]
-dimension = 3
-end_time = 1.0
-cfl = 0.25
-output_interval = 1.0
-domain = { min = [-0.05, -0.05, -0.05], max = [0.07, 0.07, 0.07] }
-
-[sph]
-spacing = 2.0e-3
-kernel = "wendland_c2"
-smoothing_ratio = 1.3
-alpha = 0.1
-cavitation_pressure = -1.0e6
-
-[[material]]
-name = "water"
-kind = "liquid"
-density = 1000.0
-sound_speed = 1450.0
-
+    // The water block of `common::WATER_BLOCK`, 1 cm high, with the floor at −1 MPa, on a
+    // clamped steel plate with the mirror.
+    const PLATE: &str = r#"
 [[material]]
 name = "steel"
 kind = "elastic"
 density = 7850
 young = 200e9
 poisson = 0.3
-
-[[part]]
-name = "block"
-kind = "sph"
-material = "water"
-region.box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.01] }
 
 [[part]]
 name = "plate"
@@ -266,37 +241,26 @@ method = "lagrange"
 between = ["block", "plate"]
 hold = false
 mirror = true
-
-[output]
-vtk = false
 "#;
-    fn block(sim: &mut rupture::sim::Simulation) -> &mut System<3, WendlandC2> {
-        sim.parts
-            .iter_mut()
-            .find_map(|p| p.as_any_mut().and_then(|a| a.downcast_mut()))
-            .unwrap()
-    }
     let (p_min, rho0, c0, dx) = (-1.0e6, 1000.0, 1450.0, 2.0e-3);
     let rho_floor = rho0 + p_min / (c0 * c0);
     // The contact's change of every acceleration (by particle id) at rest with densities
     // `rho(x)`, and the least pressure.
     let pull = |rho: &dyn Fn(&[f64; 3]) -> f64| {
         let out = common::tempdir();
-        let mut sim = common::build(BLOCK, &[], out.path());
-        {
-            let l = &mut block(&mut sim).liquid;
-            for i in 0..l.len() {
-                let r = rho(&l.x[i]);
-                l.rho[i] = r;
-                l.rhop[i] = r;
-            }
-        }
+        let scene = format!("{}{PLATE}", common::WATER_BLOCK);
+        let set = [
+            "sph.cavitation_pressure=-1.0e6",
+            "part.0.region.box.max=[0.02, 0.02, 0.01]",
+        ];
+        let mut sim = common::build(&scene, &set, out.path());
+        common::set_block_densities(&mut sim, rho);
         sim.initialise().unwrap();
         let dt = sim.dt();
-        let before = block(&mut sim).liquid.a.clone();
+        let before = common::water_block(&mut sim).liquid.a.clone();
         assert_eq!(sim.interactions.len(), 1, "the contact alone");
         sim.interactions[0].apply(&mut sim.parts, dt);
-        let l = &block(&mut sim).liquid;
+        let l = &common::water_block(&mut sim).liquid;
         let mut da = vec![[0.0; 3]; l.len()];
         for (i, &id) in l.id.iter().enumerate() {
             da[id as usize] = std::array::from_fn(|k| l.a[i][k] - before[i][k]);
