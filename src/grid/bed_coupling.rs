@@ -136,10 +136,6 @@ pub struct BedCoupling {
     /// Per component and particle: the momentum over density the forcing of the current
     /// sub-stage gave the fluid [m⁴/s] (the load by the forcing).
     gain: [Vec<f64>; 3],
-    /// Per component, 1 on the held points and 0 elsewhere (the load by the forcing with the
-    /// interior held; else empty): the markers' stencils sum it to the share of their
-    /// spreading that the held points take back.
-    held_mask: [Vec<f64>; 3],
     /// Per particle: Σ u_n ΔV over the fluid inside it after the last projection [m⁴/s]
     /// (None until measured on the current interior; zero for the fixed particles, whose
     /// load no one reads).
@@ -227,7 +223,6 @@ impl BedCoupling {
             cycle: VerletCycle::default(),
             primed: false,
             gain: Default::default(),
-            held_mask: Default::default(),
             inside: None,
             stage_markers: Markers::default(),
             mesh: fluid.mesh.clone(),
@@ -296,11 +291,13 @@ impl BedCoupling {
         } else {
             Interior::default()
         };
+        // With the load by the forcing and the interior held, the forcing sums the markers'
+        // stencils over the held points: the share of their spreading those take back.
         if forcing && self.hold_interior {
-            self.interior
-                .held_mask(self.mesh.len(), &mut self.held_mask);
+            let flags = &mut self.ibm.held_flags;
+            self.interior.held_flags(self.mesh.len(), flags);
         } else {
-            self.held_mask = Default::default();
+            self.ibm.held_flags = Default::default();
         }
         self.inside = None;
     }
@@ -395,12 +392,9 @@ impl BedCoupling {
             // h: the share of each marker's spreading that landed on held points, where the
             // next pass's hold took it back (Σ of its stencil's weights over them; none
             // without a held interior): its particle gave the fluid outside only the rest.
-            let spill = match &self.held_mask {
-                [u, v, w] if !u.is_empty() => self.ibm.stencil_sums([u, v, w]),
-                _ => vec![[0.0; 3]; mk.len()],
-            };
+            let spill = self.ibm.held_share();
             let it = self.markers.iter().zip(&self.ibm.force).zip(&mk.volume);
-            for (((&i, f), vol), h) in it.zip(&spill) {
+            for (((&i, f), vol), h) in it.zip(spill) {
                 for q in 0..3 {
                     self.gain[q][i] += f[q] * cdt * vol * (1.0 - h[q]);
                 }

@@ -271,12 +271,12 @@ impl Interior {
 
     /// Per component, 1 on its held points and 0 elsewhere, over fields of `len` values
     /// (into `out`, its allocations kept).
-    pub fn held_mask(&self, len: usize, out: &mut [Vec<f64>; 3]) {
+    pub fn held_flags(&self, len: usize, out: &mut [Vec<u8>; 3]) {
         for (c, m) in out.iter_mut().enumerate() {
             m.clear();
-            m.resize(len, 0.0);
+            m.resize(len, 0);
             for &(n, _) in &self.points[c] {
-                m[n as usize] = 1.0;
+                m[n as usize] = 1;
             }
         }
     }

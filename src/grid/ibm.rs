@@ -116,9 +116,11 @@ struct Stencil {
 impl Stencil {
     /// Σ u_n φ_x φ_y φ_z over the 27 points of each component's stencil, z outermost, x
     /// innermost, the weight formed as (φ_x φ_y) φ_z; the three components' sums are
-    /// interleaved so that their additions overlap, each in that order.
+    /// interleaved so that their additions overlap, each in that order. With flags (0 or 1)
+    /// for u the sum is the share of the stencil on the flagged points, to the bit the sum
+    /// over a field of 0.0 and 1.0.
     #[inline]
-    fn interpolate3(fields: [&[f64]; 3], s: &[Stencil; 3]) -> [f64; 3] {
+    fn interpolate3<T: Copy + Into<f64>>(fields: [&[T]; 3], s: &[Stencil; 3]) -> [f64; 3] {
         let mut sum = [0.0; 3];
         for r in 0..3 {
             for b in 0..3 {
@@ -126,7 +128,7 @@ impl Stencil {
                     for c in 0..3 {
                         let ([ix, iy, iz], [wx, wy, wz]) = (&s[c].idx, &s[c].w);
                         let n = (ix[a] + (iy[b] + iz[r])) as usize;
-                        sum[c] += fields[c][n] * (wx[a] * wy[b] * wz[r]);
+                        sum[c] += fields[c][n].into() * (wx[a] * wy[b] * wz[r]);
                     }
                 }
             }
@@ -211,37 +213,51 @@ struct Bands {
 impl Bands {
     const ROWS: usize = 3;
 
-    /// Buckets the markers by the row of their centre point along y (the middle of u's y
-    /// axis, cell-centred, j in 1..=n_y): band ⌊(j − 1) n_b / n_y⌋, whose rows number at least
-    /// ⌊n_y/n_b⌋ ≥ 3.
-    fn sort(&mut self, m: &Mesh, y_periodic: bool, st: &[[Stencil; 3]]) {
+    /// Each row's band along y (the middle of u's y axis, cell-centred, j in 1..=n_y, with
+    /// the ghosts at 0 and n_y + 1 in the first and last): band ⌊(j − 1) n_b / n_y⌋, whose
+    /// rows number at least ⌊n_y/n_b⌋ ≥ 3.
+    fn of_rows(m: &Mesh, y_periodic: bool) -> Vec<u32> {
         let ny = m.n[1];
         let mut nb = (ny / Self::ROWS).max(1);
         if y_periodic && nb > 1 && nb % 2 == 1 {
             nb -= 1;
         }
-        let sy = m.sy() as u32;
-        let band = |s: &[Stencil; 3]| {
-            let j = (s[0].idx[1][1] / sy) as usize;
-            (j.max(1) - 1) * nb / ny
-        };
+        (0..ny + 2)
+            .map(|j| ((j.clamp(1, ny) - 1) * nb / ny) as u32)
+            .collect()
+    }
+
+    /// Buckets the markers by their bands (`band`, from [`Bands::of_rows`] of `nb` bands).
+    fn sort(&mut self, nb: usize, band: &[u32]) {
         self.start.clear();
         self.start.resize(nb + 1, 0);
-        for s in st {
-            self.start[band(s) + 1] += 1;
+        for &b in band {
+            self.start[b as usize + 1] += 1;
         }
         for b in 0..nb {
             self.start[b + 1] += self.start[b];
         }
         let mut next = self.start[..nb].to_vec();
-        self.order.clear();
-        self.order.resize(st.len(), 0);
-        for (l, s) in st.iter().enumerate() {
-            let b = band(s);
+        self.order.resize(band.len(), 0);
+        for (l, &b) in band.iter().enumerate() {
+            let b = b as usize;
             self.order[next[b]] = l;
             next[b] += 1;
         }
     }
+}
+
+/// The markers' stencils of a sub-stage and what the passes take from them (buffers kept
+/// from one sub-stage to the next).
+#[derive(Debug, Clone, Default)]
+struct Stencils {
+    each: Vec<[Stencil; 3]>,
+    /// Per marker and component, the share of its stencil on the flagged points (see
+    /// [`Ibm::held_share`]).
+    share: Vec<[f64; 3]>,
+    /// Each marker's band and the markers bucketed by band, for the spreading.
+    band: Vec<u32>,
+    bands: Bands,
 }
 
 /// One axis of a [`Stencil`]: offsets and weights of its three points.
@@ -273,16 +289,18 @@ pub struct Ibm {
     /// `slip_rms`; default true). Without, that pass's interpolation is skipped (its force is
     /// still added) and the slips keep the values of the last sub-stage that measured them.
     pub measure_slip: bool,
+    /// Per component, 1 on points whose share of each marker's spreading is wanted (the held
+    /// interior's, [`Ibm::held_share`]) and 0 elsewhere; empty for none.
+    pub held_flags: [Vec<u8>; 3],
     /// The stencils and slips of the last sub-stage (buffers kept between sub-stages).
-    stencils: Vec<[Stencil; 3]>,
-    bands: Bands,
+    stencils: Stencils,
     slip: Vec<[f64; 3]>,
 }
 
 /// Wall time of the parts of [`Ibm::force_holding`], summed over sub-stages.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ForcingTimes {
-    /// The markers' delta stencils and their reach.
+    /// The markers' delta stencils, their reach and their shares on the held points.
     pub stencils: Duration,
     /// The interpolations of the fluid's velocity at the markers (the last one measures the
     /// slip left).
@@ -328,8 +346,8 @@ impl Ibm {
             slip_rms: 0.0,
             times: ForcingTimes::default(),
             measure_slip: true,
-            stencils: Vec::new(),
-            bands: Bands::default(),
+            held_flags: Default::default(),
+            stencils: Stencils::default(),
             slip: Vec::new(),
         })
     }
@@ -345,7 +363,13 @@ impl Ibm {
         let base = centre as i64 - 1;
         let phi = roma3(centre - xi);
         let first = if wrap {
-            (base - 1).rem_euclid(n as i64) as usize
+            // (base − 1) mod n, without the division where it already lies in 0..n.
+            let f = base - 1;
+            (if (0..n as i64).contains(&f) {
+                f
+            } else {
+                f.rem_euclid(n as i64)
+            }) as usize
         } else {
             0
         };
@@ -389,29 +413,43 @@ impl Ibm {
         })
     }
 
-    /// The markers' stencils into `st` (its allocation kept from one sub-stage to the next)
-    /// and, in the same parallel pass, their reach: the grid indices and z planes they read
-    /// and write, per component (the planes of each index range's ends: a superset of the
-    /// planes touched).
+    /// The markers' stencils into `out` and, in the same parallel pass, their bands, their
+    /// shares on the flagged points of `flags` (zeros without) and their reach: the grid
+    /// indices and z planes they read and write, per component (the planes of each index
+    /// range's ends: a superset of the planes touched).
     fn stencils_into(
         m: &Mesh,
         y_periodic: bool,
         markers: &Markers,
-        st: &mut Vec<[Stencil; 3]>,
+        flags: &[Vec<u8>; 3],
+        out: &mut Stencils,
     ) -> Reach {
         let none = [(u32::MAX, 0); 3];
         let join = |a: [(u32, u32); 3], b: [(u32, u32); 3]| {
             std::array::from_fn(|c| (a[c].0.min(b[c].0), a[c].1.max(b[c].1)))
         };
-        st.clear();
-        st.resize(markers.len(), [Stencil::default(); 3]);
-        let ends = st
+        let n = markers.len();
+        // Every entry is written below: no clearing.
+        out.each.resize(n, [Stencil::default(); 3]);
+        out.share.resize(n, [0.0; 3]);
+        out.band.resize(n, 0);
+        let row_band = Bands::of_rows(m, y_periodic);
+        let (sy, flagged) = (m.sy() as u32, !flags[0].is_empty());
+        let flags = [&flags[0][..], &flags[1], &flags[2]];
+        let ends = out
+            .each
             .par_iter_mut()
+            .zip(&mut out.share)
+            .zip(&mut out.band)
             .zip(&markers.x)
             .fold(
                 || none,
-                |acc, (s, x)| {
+                |acc, (((s, share), band), x)| {
                     *s = Self::stencil3(m, y_periodic, *x);
+                    *band = row_band[(s[0].idx[1][1] / sy) as usize];
+                    if flagged {
+                        *share = Stencil::interpolate3(flags, s);
+                    }
                     let one = std::array::from_fn(|c| {
                         let [ix, iy, iz] = &s[c].idx;
                         let lo = |a: &[u32; 3]| a[0].min(a[1]).min(a[2]);
@@ -422,6 +460,8 @@ impl Ibm {
                 },
             )
             .reduce(|| none, join);
+        let nb = row_band.last().map_or(1, |&b| b as usize + 1);
+        out.bands.sort(nb, &out.band);
         let sz = m.sz();
         let index: [Range<usize>; 3] = ends.map(|(lo, hi)| (lo.min(hi) as usize)..hi as usize);
         let planes = index
@@ -433,22 +473,21 @@ impl Ibm {
     /// Fluid velocity at each marker, interpolated with the delta.
     pub fn velocity_at(fluid: &Fluid, markers: &Markers) -> Vec<[f64; 3]> {
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
-        let mut st = Vec::new();
-        Self::stencils_into(&fluid.mesh, y_periodic, markers, &mut st);
+        let mut st = Stencils::default();
+        let none = Default::default();
+        Self::stencils_into(&fluid.mesh, y_periodic, markers, &none, &mut st);
         let fields = [&fluid.u[..], &fluid.v, &fluid.w];
-        st.par_iter()
+        st.each
+            .par_iter()
             .map(|s| Stencil::interpolate3(fields, s))
             .collect()
     }
 
-    /// Σ_n g_n δ_h(x_n − X_l) ΔxΔyΔz of three fields g (one per velocity component, on its
-    /// points) at each marker of the last forcing, with its stencils: with g = 1 on some
-    /// points and 0 elsewhere, the share of a marker's spreading that lands on those points.
-    pub fn stencil_sums(&self, fields: [&[f64]; 3]) -> Vec<[f64; 3]> {
-        self.stencils
-            .par_iter()
-            .map(|s| Stencil::interpolate3(fields, s))
-            .collect()
+    /// Per marker of the last forcing and component, Σ_n h_n δ_h(x_n − X_l) ΔxΔyΔz with h
+    /// the [`Ibm::held_flags`]: the share of the marker's spreading that lands on the flagged
+    /// points (zeros without flags).
+    pub fn held_share(&self) -> &[[f64; 3]] {
+        &self.stencils.share
     }
 
     /// Adds Σ_l d_l δ_h(x_n − X_l) ΔV_l to each velocity component (the transpose of
@@ -457,11 +496,10 @@ impl Ibm {
     pub fn spread(fluid: &mut Fluid, markers: &Markers, d: &[[f64; 3]]) {
         let m = &fluid.mesh;
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
-        let (mut st, mut bands) = (Vec::new(), Bands::default());
-        Self::stencils_into(m, y_periodic, markers, &mut st);
-        bands.sort(m, y_periodic, &st);
+        let mut st = Stencils::default();
+        Self::stencils_into(m, y_periodic, markers, &Default::default(), &mut st);
         let cell = m.dx * m.dy * m.dzf[1];
-        Self::spread_into(fluid, &st, &bands, d, &markers.volume, cell);
+        Self::spread_into(fluid, &st, d, &markers.volume, cell);
         fluid.apply_bc();
     }
 
@@ -472,19 +510,13 @@ impl Ibm {
     /// per velocity component left one of two cores idle a third of the time; cutting each
     /// component's rows into slabs that each read every marker's stencil doubled the memory
     /// traffic.)
-    fn spread_into(
-        fluid: &mut Fluid,
-        st: &[[Stencil; 3]],
-        bands: &Bands,
-        d: &[[f64; 3]],
-        volume: &[f64],
-        cell: f64,
-    ) {
+    fn spread_into(fluid: &mut Fluid, st: &Stencils, d: &[[f64; 3]], volume: &[f64], cell: f64) {
         let fields: Fields = [
             Shared::new(&mut fluid.u),
             Shared::new(&mut fluid.v),
             Shared::new(&mut fluid.w),
         ];
+        let (bands, each) = (&st.bands, &st.each);
         let nb = bands.start.len() - 1;
         for parity in 0..2 {
             (0..(nb - parity).div_ceil(2))
@@ -494,7 +526,7 @@ impl Ibm {
                     for &l in &bands.order[bands.start[b]..bands.start[b + 1]] {
                         let g = std::array::from_fn(|c| d[l][c] * volume[l] / cell);
                         // SAFETY: only this band writes its rows in this parity's sweep.
-                        unsafe { Stencil::spread3(&st[l], g, fields) };
+                        unsafe { Stencil::spread3(&each[l], g, fields) };
                     }
                 });
         }
@@ -526,14 +558,13 @@ impl Ibm {
         let m = &fluid.mesh;
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
         let mut st = std::mem::take(&mut self.stencils);
-        let reach = Self::stencils_into(m, y_periodic, markers, &mut st);
-        self.bands.sort(m, y_periodic, &st);
+        let reach = Self::stencils_into(m, y_periodic, markers, &self.held_flags, &mut st);
         let cdt = (RK3[s].0 + RK3[s].1) * dt;
         let cell = m.dx * m.dy * m.dzf[1];
         self.force.clear();
         self.force.resize(markers.len(), [0.0; 3]);
+        // The first pass sets every slip.
         let mut slip = std::mem::take(&mut self.slip);
-        slip.clear();
         slip.resize(markers.len(), [0.0; 3]);
         self.held_force = [0.0; 3];
         self.times.stencils += t.elapsed();
@@ -564,7 +595,7 @@ impl Ibm {
             let spread_before = pass > 0;
             slip.par_iter_mut()
                 .zip(&mut self.force)
-                .zip(&st)
+                .zip(&st.each)
                 .zip(&markers.v)
                 .for_each(|(((d, f), s), v)| {
                     if spread_before {
@@ -582,7 +613,7 @@ impl Ibm {
                 break; // the last interpolation only measures the slip left
             }
             let t = Instant::now();
-            Self::spread_into(fluid, &st, &self.bands, &slip, &markers.volume, cell);
+            Self::spread_into(fluid, &st, &slip, &markers.volume, cell);
             self.times.spreading += t.elapsed();
         }
         self.stencils = st;
