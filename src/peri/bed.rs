@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::body::Quadrature;
 use super::material::Pmb;
+use super::surface::{self, Dim};
 use crate::geom::vec3::norm;
 use crate::grid::fluid::RK3;
 
@@ -73,6 +74,8 @@ pub struct Bed {
     /// [`Bed::compute_forces`]); 0 for an undamped bed.
     pub damping: f64,
     pub stencil: Vec<Offset>,
+    /// Each stencil entry's bin of the surface test, 2-D and 3-D ([`surface::bin`]).
+    pub stencil_bins: [Vec<u8>; 2],
     /// CSR families: bonds of particle i are offsets[i]..offsets[i + 1].
     pub offsets: Vec<usize>,
     pub neighbour: Vec<u32>,
@@ -204,6 +207,12 @@ impl Bed {
             a: zero.clone(),
             body_force: zero.clone(),
             damping: 0.0,
+            stencil_bins: [Dim::Two, Dim::Three].map(|dim| {
+                stencil
+                    .iter()
+                    .map(|o| surface::bin(o.xi, dim) as u8)
+                    .collect()
+            }),
             stencil,
             offsets,
             neighbour,

@@ -42,8 +42,20 @@ pub trait Horizon: Sync {
     fn volume(&self, i: usize) -> f64;
     /// Calls `f(j, x_j − x_i, V_j β)` for every unbroken bond of particle i, in family order.
     fn for_each_intact(&self, i: usize, f: impl FnMut(usize, [f64; 3], f64));
+    /// Calls `f(j, V_j β)` for every unbroken bond of particle i, in family order: the
+    /// neighbours and weights without the bond vectors.
+    fn for_each_intact_neighbour(&self, i: usize, mut f: impl FnMut(usize, f64)) {
+        self.for_each_intact(i, |j, _, w| f(j, w));
+    }
     /// Calls `f(ξ)`, the reference bond vector, for every unbroken bond of particle i.
     fn for_each_intact_reference(&self, i: usize, f: impl FnMut([f64; 3]));
+    /// Bit b set: bin b of particle i's horizon holds an unbroken bond's reference vector (8
+    /// bins in 2-D, 32 in 3-D, numbered band·8 + sector; see [`bin`]).
+    fn filled_bins(&self, i: usize, dim: Dim) -> u64 {
+        let mut filled = 0u64;
+        self.for_each_intact_reference(i, |d| filled |= 1 << bin(d, dim));
+        filled
+    }
 }
 
 impl Horizon for Body {
@@ -95,12 +107,31 @@ impl Horizon for Bed {
         }
     }
 
+    fn for_each_intact_neighbour(&self, i: usize, mut f: impl FnMut(usize, f64)) {
+        for k in self.range(i) {
+            if !self.is_broken(k) {
+                f(
+                    self.neighbour[k] as usize,
+                    self.stencil[self.entry[k] as usize].weight,
+                );
+            }
+        }
+    }
+
     fn for_each_intact_reference(&self, i: usize, mut f: impl FnMut([f64; 3])) {
         for k in self.range(i) {
             if !self.is_broken(k) {
                 f(self.stencil[self.entry[k] as usize].xi);
             }
         }
+    }
+
+    /// A bond's bin is its stencil entry's: looked up, not recomputed (an arctangent each).
+    fn filled_bins(&self, i: usize, dim: Dim) -> u64 {
+        let bins = &self.stencil_bins[usize::from(dim == Dim::Three)];
+        self.range(i)
+            .filter(|&k| !self.is_broken(k))
+            .fold(0, |f, k| f | 1 << bins[self.entry[k] as usize])
     }
 }
 
@@ -151,18 +182,17 @@ pub fn bin_3d(d: [f64; 3]) -> usize {
     band * SECTORS_3D + azimuth_sector(d, SECTORS_3D)
 }
 
-/// Bit b set: bin b of particle i's horizon holds an unbroken bond's reference vector (8 bins
-/// in 2-D, 32 in 3-D, numbered band·8 + sector).
+/// The bin of direction d: its azimuth sector in 2-D, [`bin_3d`] in 3-D.
+pub fn bin(d: [f64; 3], dim: Dim) -> usize {
+    match dim {
+        Dim::Two => azimuth_sector(d, SECTORS_2D),
+        Dim::Three => bin_3d(d),
+    }
+}
+
+/// [`Horizon::filled_bins`] of particle i.
 pub fn filled_bins(body: &impl Horizon, i: usize, dim: Dim) -> u64 {
-    let mut filled = 0u64;
-    body.for_each_intact_reference(i, |d| {
-        let b = match dim {
-            Dim::Two => azimuth_sector(d, SECTORS_2D),
-            Dim::Three => bin_3d(d),
-        };
-        filled |= 1 << b;
-    });
-    filled
+    body.filled_bins(i, dim)
 }
 
 /// Whether particle i has an empty sector (see the module docs).
@@ -221,7 +251,7 @@ pub fn detect(body: &impl Horizon, dim: Dim) -> Surface {
                 return raw[i];
             }
             let mut n = raw[i].map(|c| c * body.volume(i));
-            body.for_each_intact(i, |j, _, w| {
+            body.for_each_intact_neighbour(i, |j, w| {
                 if on_surface[j] {
                     for q in 0..3 {
                         n[q] += w * raw[j][q];
@@ -272,7 +302,7 @@ fn unit(n: [f64; 3]) -> [f64; 3] {
 /// n_i ∝ V_i m_i + Σ_j V_j β m_j over the unbroken bonds of i, given the deficits m.
 fn smoothed_normal(body: &impl Horizon, i: usize, m: impl Fn(usize) -> [f64; 3]) -> [f64; 3] {
     let mut n = m(i).map(|c| c * body.volume(i));
-    body.for_each_intact(i, |j, _, w| {
+    body.for_each_intact_neighbour(i, |j, w| {
         let mj = m(j);
         for q in 0..3 {
             n[q] += w * mj[q];
@@ -303,9 +333,27 @@ pub fn redetect_smoothed(
         let mut mark = vec![false; count];
         for &i in seed {
             mark[i] = true;
-            body.for_each_intact(i, |j, _, _| mark[j] = true);
         }
-        (0..count).filter(|&j| mark[j]).collect::<Vec<usize>>()
+        if seed.len() * 8 < count {
+            for &i in seed {
+                body.for_each_intact_neighbour(i, |j, _| mark[j] = true);
+            }
+            (0..count).filter(|&j| mark[j]).collect::<Vec<usize>>()
+        } else {
+            // Many seeds: every particle looks for one in its own family, in parallel.
+            let mark = &mark;
+            (0..count)
+                .into_par_iter()
+                .with_min_len(1024)
+                .filter(|&j| {
+                    let mut hit = mark[j];
+                    if !hit {
+                        body.for_each_intact_neighbour(j, |i, _| hit |= mark[i]);
+                    }
+                    hit
+                })
+                .collect::<Vec<usize>>()
+        }
     };
     let near = grow(cracked);
     let reach = grow(&near);

@@ -398,7 +398,9 @@ fn slot(bed: &Bed, axis: usize, at: i32, band: std::ops::Range<usize>, depth: us
 /// periodic 16 × 16 × 8 bed (3 fixed) displaced randomly by 1e-3 Δs: a slot crack 3 layers
 /// deep and 8 particles wide, then a second slot and an eroded top particle together before
 /// one detection. Each crack adds surface particles, and the re-detected region (the cracked
-/// particles and their families) is a fraction of the bed.
+/// particles and their families) is a fraction of the bed. The first crack's ring grows from
+/// fewer seeds than an eighth of the bed (marked from the seeds' families) and its second ring
+/// from more (each particle looks for a seed in its own family): both ways are checked.
 #[test]
 fn local_redetection_agrees_with_global_after_cracks() {
     let n = [16, 16, 8];
