@@ -447,9 +447,11 @@ impl Ibm {
                 |acc, (((s, share), band), x)| {
                     *s = Self::stencil3(m, y_periodic, *x);
                     *band = row_band[(s[0].idx[1][1] / sy) as usize];
-                    if flagged {
-                        *share = Stencil::interpolate3(flags, s);
-                    }
+                    *share = if flagged {
+                        Stencil::interpolate3(flags, s)
+                    } else {
+                        [0.0; 3]
+                    };
                     let one = std::array::from_fn(|c| {
                         let [ix, iy, iz] = &s[c].idx;
                         let lo = |a: &[u32; 3]| a[0].min(a[1]).min(a[2]);

@@ -6,6 +6,7 @@ use rupture::grid::bed_bench;
 use rupture::grid::bed_coupling::BedCoupling;
 use rupture::grid::bed_interior::Interior;
 use rupture::grid::bed_part::BedPart;
+use rupture::grid::ibm::Ibm;
 use rupture::grid::part::GridPart;
 use rupture::peri::bed::Bed;
 use rupture::sim::Simulation;
@@ -414,6 +415,39 @@ fn restricted_holding_is_bit_identical_to_holding_everything() {
     assert_eq!(ia.slip_max.to_bits(), ib.slip_max.to_bits());
 }
 
+/// One forcing with the held interior on the deformed [`BENCH`] bed from its fluid `a`, by
+/// `ibm`: the bits of the velocity, the per-particle gain, the markers' forces (and their step
+/// mean), the held force and the slips; and the forcing itself.
+fn forced_bits(
+    bed: &Bed,
+    a: &rupture::grid::Fluid,
+    c: &BedCoupling,
+    mut ibm: Ibm,
+    dt: f64,
+) -> (Vec<Vec<u64>>, Ibm) {
+    use rupture::grid::Fluid;
+    use std::ops::Range;
+    let markers = c.marker_set(bed);
+    let planes = c.interior.planes(&a.mesh);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    let flat = |v: &[[f64; 3]]| bits(&v.iter().flatten().copied().collect::<Vec<_>>());
+    let mut f = bed_bench::fluid(BENCH.0, BENCH.1);
+    f.set_state(a.state()).unwrap();
+    let mut gain: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; bed.len()]);
+    let mut hold = |f: &mut Fluid, within: Option<&[Range<usize>; 3]>| {
+        c.interior.hold(f, bed, Some(&mut gain), within)
+    };
+    ibm.force_holding(&mut f, &markers, Some((&mut hold, planes)), 1, dt);
+    let mut out: Vec<Vec<u64>> = [&f.u, &f.v, &f.w].map(|x| bits(x)).to_vec();
+    out.extend(gain.iter().map(|g| bits(g)));
+    out.extend([
+        flat(&ibm.force),
+        flat(&ibm.step_force),
+        bits(&ibm.held_force),
+    ]);
+    (out, ibm)
+}
+
 /// The forcing with the held interior (interpolations over the markers, spreading over bands
 /// of rows, holding over chunks of points, in parallel) gives the same bits on 1, 2 and 5
 /// threads:
@@ -422,34 +456,15 @@ fn restricted_holding_is_bit_identical_to_holding_everything() {
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
 fn forcing_does_not_depend_on_the_thread_count() {
-    use rupture::grid::Fluid;
-    use std::ops::Range;
     let (bed, a, c, dt) = deformed_bench_bed();
-    let markers = c.marker_set(&bed);
-    let planes = c.interior.planes(&a.mesh);
-    let interior = &c.interior;
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         pool.install(|| {
-            let mut f = bed_bench::fluid(BENCH.0, BENCH.1);
-            f.set_state(a.state()).unwrap();
-            let mut ibm = c.ibm.clone();
-            let mut gain: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; bed.len()]);
-            let mut hold = |f: &mut Fluid, within: Option<&[Range<usize>; 3]>| {
-                interior.hold(f, &bed, Some(&mut gain), within)
-            };
-            ibm.force_holding(&mut f, &markers, Some((&mut hold, planes.clone())), 1, dt);
-            let mut out: Vec<Vec<u64>> = [&f.u, &f.v, &f.w].map(|x| bits(x)).to_vec();
-            out.extend(gain.iter().map(|g| bits(g)));
-            out.push(bits(
-                &ibm.force.iter().flatten().copied().collect::<Vec<_>>(),
-            ));
-            out.push(bits(&ibm.held_force));
-            out.push(bits(&[ibm.slip_max, ibm.slip_rms]));
+            let (mut out, ibm) = forced_bits(&bed, &a, &c, c.ibm.clone(), dt);
+            out.push([ibm.slip_max, ibm.slip_rms].map(f64::to_bits).to_vec());
             out
         })
     };
@@ -466,33 +481,12 @@ fn forcing_does_not_depend_on_the_thread_count() {
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release only: cargo test --release")]
 fn a_forcing_that_skips_the_slip_changes_nothing_else() {
-    use rupture::grid::Fluid;
-    use std::ops::Range;
     let (bed, a, c, dt) = deformed_bench_bed();
-    let markers = c.marker_set(&bed);
-    let planes = c.interior.planes(&a.mesh);
-    let interior = &c.interior;
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
     let run = |measure: bool| {
-        let mut f = bed_bench::fluid(BENCH.0, BENCH.1);
-        f.set_state(a.state()).unwrap();
         let mut ibm = c.ibm.clone();
         ibm.slip_max = -1.0;
         ibm.measure_slip = measure;
-        let mut gain: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; bed.len()]);
-        let mut hold = |f: &mut Fluid, within: Option<&[Range<usize>; 3]>| {
-            interior.hold(f, &bed, Some(&mut gain), within)
-        };
-        ibm.force_holding(&mut f, &markers, Some((&mut hold, planes.clone())), 1, dt);
-        let mut out: Vec<Vec<u64>> = [&f.u, &f.v, &f.w].map(|x| bits(x)).to_vec();
-        out.extend(gain.iter().map(|g| bits(g)));
-        out.push(bits(
-            &ibm.force.iter().flatten().copied().collect::<Vec<_>>(),
-        ));
-        out.push(bits(
-            &ibm.step_force.iter().flatten().copied().collect::<Vec<_>>(),
-        ));
-        out.push(bits(&ibm.held_force));
+        let (out, ibm) = forced_bits(&bed, &a, &c, ibm, dt);
         (out, ibm.slip_max)
     };
     let (measured, slip) = run(true);
