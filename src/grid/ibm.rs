@@ -102,31 +102,43 @@ struct Reach {
     planes: [Range<usize>; 3],
 }
 
-/// One marker's stencil for one velocity component, kept separable (a third of the memory of
-/// the 27 products, which the passes read again and again): per axis, the three points'
-/// offsets into the field (i, s_y j, s_z k; 32 bits, [`Ibm::new`] checks the fields fit) and
-/// weights φ. A point on or beyond a wall has weight 0 along that axis and the offset of the
-/// nearest counted point, so that it reads and writes only points the stencil holds anyway.
+/// One marker's stencils for the three velocity components, kept separable (the passes read
+/// them again and again): per axis, the three points' offsets into the field (i, s_y j, s_z
+/// k; 32 bits, [`Ibm::new`] checks the fields fit) and weights φ, once for the component on
+/// the faces normal to the axis and once for the two at cell centres along it, which share it
+/// (six axes instead of nine, a third less memory than a stencil per component and a ninth of
+/// the 27 products). A point on or beyond a wall has weight 0 along that axis and the offset
+/// of the nearest counted point, so that it reads and writes only points the stencil holds
+/// anyway.
 #[derive(Debug, Clone, Copy, Default)]
 struct Stencil {
-    idx: [[u32; 3]; 3],
-    w: [[f64; 3]; 3],
+    /// Per axis q: [the face component's (c = q), the centred ones' (c ≠ q)].
+    idx: [[[u32; 3]; 2]; 3],
+    w: [[[f64; 3]; 2]; 3],
 }
 
 impl Stencil {
+    /// Component c's axis q: its offsets and weights.
+    #[inline(always)]
+    fn axis(&self, q: usize, c: usize) -> (&[u32; 3], &[f64; 3]) {
+        let v = usize::from(c != q);
+        (&self.idx[q][v], &self.w[q][v])
+    }
+
     /// Σ u_n φ_x φ_y φ_z over the 27 points of each component's stencil, z outermost, x
     /// innermost, the weight formed as (φ_x φ_y) φ_z; the three components' sums are
     /// interleaved so that their additions overlap, each in that order. With flags (0 or 1)
     /// for u the sum is the share of the stencil on the flagged points, to the bit the sum
     /// over a field of 0.0 and 1.0.
     #[inline]
-    fn interpolate3<T: Copy + Into<f64>>(fields: [&[T]; 3], s: &[Stencil; 3]) -> [f64; 3] {
+    fn interpolate3<T: Copy + Into<f64>>(fields: [&[T]; 3], s: &Stencil) -> [f64; 3] {
         let mut sum = [0.0; 3];
         for r in 0..3 {
             for b in 0..3 {
                 for a in 0..3 {
                     for c in 0..3 {
-                        let ([ix, iy, iz], [wx, wy, wz]) = (&s[c].idx, &s[c].w);
+                        let ((ix, wx), (iy, wy), (iz, wz)) =
+                            (s.axis(0, c), s.axis(1, c), s.axis(2, c));
                         let n = (ix[a] + (iy[b] + iz[r])) as usize;
                         sum[c] += fields[c][n].into() * (wx[a] * wy[b] * wz[r]);
                     }
@@ -142,12 +154,13 @@ impl Stencil {
     /// # Safety
     /// No other thread reads or writes these points meanwhile.
     #[inline]
-    unsafe fn spread3(s: &[Stencil; 3], g: [f64; 3], f: Fields) {
+    unsafe fn spread3(s: &Stencil, g: [f64; 3], f: Fields) {
         for r in 0..3 {
             for b in 0..3 {
                 for a in 0..3 {
                     for c in 0..3 {
-                        let ([ix, iy, iz], [wx, wy, wz]) = (&s[c].idx, &s[c].w);
+                        let ((ix, wx), (iy, wy), (iz, wz)) =
+                            (s.axis(0, c), s.axis(1, c), s.axis(2, c));
                         let n = (ix[a] + (iy[b] + iz[r])) as usize;
                         // SAFETY: the stencil's points lie in the fields (the grid's indices),
                         // and the caller has them to itself.
@@ -251,7 +264,7 @@ impl Bands {
 /// from one sub-stage to the next).
 #[derive(Debug, Clone, Default)]
 struct Stencils {
-    each: Vec<[Stencil; 3]>,
+    each: Vec<Stencil>,
     /// Per marker and component, the share of its stencil on the flagged points (see
     /// [`Ibm::held_share`]).
     share: Vec<[f64; 3]>,
@@ -394,23 +407,20 @@ impl Ibm {
     /// The three components' stencils at x. Along each axis the component on the faces
     /// normal to it sits at offset 0 (a wall-normal component's unknowns are 1..n−1) and the
     /// other two at cell centres, offset ½ (unknowns 1..n), so those two share that axis.
-    fn stencil3(m: &Mesh, y_periodic: bool, x: [f64; 3]) -> [Stencil; 3] {
+    fn stencil3(m: &Mesh, y_periodic: bool, x: [f64; 3]) -> Stencil {
         let n = m.n;
         let h = [m.dx, m.dy, m.dzf[1]];
         let stride = [1, m.sy(), m.sz()];
         let wrap = [true, y_periodic, false];
-        let ax: [[Axis; 2]; 3] = std::array::from_fn(|q| {
+        let mut s = Stencil::default();
+        for q in 0..3 {
             let xh = x[q] / h[q];
             let on = |offset, top| Self::axis(xh, offset, n[q], wrap[q], top, stride[q]);
-            [on(0.0, n[q] - 1), on(0.5, n[q])]
-        });
-        std::array::from_fn(|c| {
-            let pick = |q: usize| ax[q][usize::from(c != q)];
-            Stencil {
-                idx: [pick(0).0, pick(1).0, pick(2).0],
-                w: [pick(0).1, pick(1).1, pick(2).1],
+            for (v, (offset, top)) in [(0.0, n[q] - 1), (0.5, n[q])].into_iter().enumerate() {
+                (s.idx[q][v], s.w[q][v]) = on(offset, top);
             }
-        })
+        }
+        s
     }
 
     /// The markers' stencils into `out` and, in the same parallel pass, their bands, their
@@ -430,7 +440,7 @@ impl Ibm {
         };
         let n = markers.len();
         // Every entry is written below: no clearing.
-        out.each.resize(n, [Stencil::default(); 3]);
+        out.each.resize(n, Stencil::default());
         out.share.resize(n, [0.0; 3]);
         out.band.resize(n, 0);
         let row_band = Bands::of_rows(m, y_periodic);
@@ -446,14 +456,14 @@ impl Ibm {
                 || none,
                 |acc, (((s, share), band), x)| {
                     *s = Self::stencil3(m, y_periodic, *x);
-                    *band = row_band[(s[0].idx[1][1] / sy) as usize];
+                    *band = row_band[(s.axis(1, 0).0[1] / sy) as usize];
                     *share = if flagged {
                         Stencil::interpolate3(flags, s)
                     } else {
                         [0.0; 3]
                     };
                     let one = std::array::from_fn(|c| {
-                        let [ix, iy, iz] = &s[c].idx;
+                        let (ix, iy, iz) = (s.axis(0, c).0, s.axis(1, c).0, s.axis(2, c).0);
                         let lo = |a: &[u32; 3]| a[0].min(a[1]).min(a[2]);
                         let hi = |a: &[u32; 3]| a[0].max(a[1]).max(a[2]);
                         (lo(ix) + lo(iy) + lo(iz), hi(ix) + hi(iy) + hi(iz) + 1)
