@@ -1,6 +1,6 @@
 //! `rupture bench --grid-bed`: the coupled RK3 step of the erosion channel (fluid, immersed
 //! boundary with the held interior, normal probes, the PD bed) per phase, next to the
-//! fluid-only step on the same grid, in interleaved rounds so that both see the same load.
+//! fluid-only step on the same grid, interleaved cycle by cycle so that both see the same load.
 //!
 //! The case is `inputs/channel_erosion.toml` at any size: cubic cells of Δ = H/(n_z − n_b)
 //! (H = 2 m the channel above a bed of n_b layers of Δs = Δ, 3 fixed), box n_x Δ × n_y Δ ×
@@ -134,6 +134,17 @@ fn min(v: &[f64]) -> f64 {
     v.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
+/// The middle value (the mean of the two middle ones for an even count; 0 for none).
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    match s.len() {
+        0 => 0.0,
+        n if n % 2 == 1 => s[n / 2],
+        n => 0.5 * (s[n / 2 - 1] + s[n / 2]),
+    }
+}
+
 impl fmt::Display for BedBenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let [nx, ny, nz] = self.cells;
@@ -183,38 +194,39 @@ impl fmt::Display for BedBenchReport {
             "  coupled step, tractions read every step: {co:.4} s (rounds: {})",
             list(&self.coupled)
         )?;
+        let read: Vec<f64> = self
+            .coupled
+            .iter()
+            .zip(&self.fluid)
+            .map(|(c, f)| c / f)
+            .collect();
         writeln!(
             f,
-            "  coupled / fluid:       {:.3} (least of each; per round: {})",
+            "  coupled / fluid:       {:.3} (least of each; per round: {}, median {:.3})",
             co / fl,
-            list(
-                &self
-                    .coupled
-                    .iter()
-                    .zip(&self.fluid)
-                    .map(|(c, f)| c / f)
-                    .collect::<Vec<_>>()
-            )
+            list(&read),
+            median(&read)
         )?;
         let every = CASE_PROBE_INTERVAL / self.dt;
         let un = min(&self.unread);
         let case = un + self.phases[4] / every;
+        let as_case: Vec<f64> = self
+            .unread
+            .iter()
+            .zip(&self.fluid)
+            .map(|(c, f)| (c + self.phases[4] / every) / f)
+            .collect();
         writeln!(
             f,
             "  coupled step as the case runs it (tractions read one step in {every:.1}, \
              probe_interval {CASE_PROBE_INTERVAL} s): unread step {un:.4} s (rounds: {}) + \
-             probes {:.4} s / {every:.1} = {case:.4} s; / fluid {:.3} (per round: {})",
+             probes {:.4} s / {every:.1} = {case:.4} s; / fluid {:.3} (per round: {}, median \
+             {:.3})",
             list(&self.unread),
             self.phases[4],
             case / fl,
-            list(
-                &self
-                    .unread
-                    .iter()
-                    .zip(&self.fluid)
-                    .map(|(c, f)| (c + self.phases[4] / every) / f)
-                    .collect::<Vec<_>>()
-            )
+            list(&as_case),
+            median(&as_case)
         )?;
         let p = self.phases;
         let sum: f64 = p.iter().sum();
@@ -228,7 +240,8 @@ impl fmt::Display for BedBenchReport {
         let q = self.forcing_parts;
         writeln!(
             f,
-            "  forcing by part:       stencils {:.4} s, interpolation {:.4} s, spreading {:.4} s, \
+            "  forcing by part:       stencils with the first interpolation {:.4} s, the later \
+             interpolations {:.4} s, spreading {:.4} s, \
              held interior {:.4} s, ghosts {:.4} s, markers and the load's sums {:.4} s; the \
              load's kick (in the bed phase) {:.4} s",
             q[0], q[1], q[2], q[3], q[4], q[5], q[6]
@@ -259,7 +272,8 @@ impl fmt::Display for BedBenchReport {
     }
 }
 
-/// Times `rounds` × (`steps` fluid-only steps, then `steps` coupled steps), after a warm-up
+/// Times `rounds` × `steps` fluid-only steps and as many coupled steps, read and unread,
+/// interleaved cycle by cycle (k steps, 1 with the RK3 bed), after a warm-up
 /// of one step of the fluid and one Verlet cycle (k steps) or one step of the coupled
 /// case, at one step size: the smallest of the fluid's, 0.9 × the bed's RK3 bound and, for a
 /// Verlet bed of k steps a force pass, 0.9 × its bound 2/ω_max over k, at the start.
@@ -310,25 +324,34 @@ pub fn run(
     let broken0 = c.broken;
     let (mut fl, mut co, mut un) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..rounds {
-        let t = Instant::now();
-        for _ in 0..steps {
-            alone.step(dt);
+        // Cycle by cycle (k steps), the three kinds in turn, so that the machine's speed,
+        // which drifts within seconds, weighs on each alike.
+        let mut times = [Duration::ZERO; 3];
+        for _ in 0..steps / k {
+            let t = Instant::now();
+            for _ in 0..k {
+                alone.step(dt);
+            }
+            times[0] += t.elapsed();
+            let t = Instant::now();
+            for _ in 0..k {
+                c.step(&mut coupled, &mut bed, dt);
+            }
+            times[1] += t.elapsed();
+            // The same steps unread, left out of the phases (those of the steps read).
+            let kept = (coupled.times, c.times, c.ibm.times);
+            let t = Instant::now();
+            for _ in 0..k {
+                c.tractions_read = false;
+                c.step(&mut coupled, &mut bed, dt);
+            }
+            times[2] += t.elapsed();
+            (coupled.times, c.times, c.ibm.times) = kept;
         }
-        fl.push(t.elapsed().as_secs_f64() / steps as f64);
-        let t = Instant::now();
-        for _ in 0..steps {
-            c.step(&mut coupled, &mut bed, dt);
-        }
-        co.push(t.elapsed().as_secs_f64() / steps as f64);
-        // The same steps unread, left out of the phases (those of the steps read).
-        let kept = (coupled.times, c.times, c.ibm.times);
-        let t = Instant::now();
-        for _ in 0..steps {
-            c.tractions_read = false;
-            c.step(&mut coupled, &mut bed, dt);
-        }
-        un.push(t.elapsed().as_secs_f64() / steps as f64);
-        (coupled.times, c.times, c.ibm.times) = kept;
+        let [a, b, u] = times.map(|t| t.as_secs_f64() / steps as f64);
+        fl.push(a);
+        co.push(b);
+        un.push(u);
     }
     let (markers, held) = (c.markers.len(), c.interior.len());
     // After the timed steps, on the deformed bed: a global detection, then one top particle

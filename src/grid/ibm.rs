@@ -148,6 +148,32 @@ impl Stencil {
         sum
     }
 
+    /// [`Stencil::interpolate3`] of `fields` and of `flags` in one sweep of the stencil, each
+    /// sum in that order (the same bits as two calls).
+    #[inline]
+    fn interpolate3_and_share(
+        fields: [&[f64]; 3],
+        flags: [&[u8]; 3],
+        s: &Stencil,
+    ) -> ([f64; 3], [f64; 3]) {
+        let (mut sum, mut share) = ([0.0; 3], [0.0; 3]);
+        for r in 0..3 {
+            for b in 0..3 {
+                for a in 0..3 {
+                    for c in 0..3 {
+                        let ((ix, wx), (iy, wy), (iz, wz)) =
+                            (s.axis(0, c), s.axis(1, c), s.axis(2, c));
+                        let n = (ix[a] + (iy[b] + iz[r])) as usize;
+                        let w = wx[a] * wy[b] * wz[r];
+                        sum[c] += fields[c][n] * w;
+                        share[c] += f64::from(flags[c][n]) * w;
+                    }
+                }
+            }
+        }
+        (sum, share)
+    }
+
     /// Adds g_c φ_x φ_y φ_z to the points of each component c's stencil, in the order of
     /// [`Stencil::interpolate3`], the three components interleaved (their additions overlap).
     ///
@@ -313,10 +339,11 @@ pub struct Ibm {
 /// Wall time of the parts of [`Ibm::force_holding`], summed over sub-stages.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ForcingTimes {
-    /// The markers' delta stencils, their reach and their shares on the held points.
+    /// The markers' delta stencils, their reach, their shares on the held points and, in the
+    /// same sweep, the first pass's interpolation.
     pub stencils: Duration,
-    /// The interpolations of the fluid's velocity at the markers (the last one measures the
-    /// slip left).
+    /// The later interpolations of the fluid's velocity at the markers (the last one
+    /// measures the slip left).
     pub interpolation: Duration,
     /// The spreading of the forces to the grid.
     pub spreading: Duration,
@@ -424,15 +451,19 @@ impl Ibm {
     }
 
     /// The markers' stencils into `out` and, in the same parallel pass, their bands, their
-    /// shares on the flagged points of `flags` (zeros without) and their reach: the grid
-    /// indices and z planes they read and write, per component (the planes of each index
-    /// range's ends: a superset of the planes touched).
+    /// shares on the flagged points of `flags` (zeros without), their reach (the grid
+    /// indices and z planes they read and write, per component: the planes of each index
+    /// range's ends, a superset of the planes touched) and, with `fields`, the first pass's
+    /// slip V_l − U_l into `slip` (the stencil read once for the share and the velocity
+    /// while it is in cache; `slip` is left as it is without).
     fn stencils_into(
         m: &Mesh,
         y_periodic: bool,
         markers: &Markers,
         flags: &[Vec<u8>; 3],
         out: &mut Stencils,
+        fields: Option<[&[f64]; 3]>,
+        slip: &mut Vec<[f64; 3]>,
     ) -> Reach {
         let none = [(u32::MAX, 0); 3];
         let join = |a: [(u32, u32); 3], b: [(u32, u32); 3]| {
@@ -443,6 +474,19 @@ impl Ibm {
         out.each.resize(n, Stencil::default());
         out.share.resize(n, [0.0; 3]);
         out.band.resize(n, 0);
+        slip.resize(n, [0.0; 3]);
+        // The markers' velocities matter only for the slip (helpers may leave them out).
+        let still;
+        let v = match fields {
+            Some(_) => {
+                assert_eq!(markers.v.len(), n, "a velocity per marker");
+                &markers.v
+            }
+            None => {
+                still = vec![[0.0; 3]; n];
+                &still
+            }
+        };
         let row_band = Bands::of_rows(m, y_periodic);
         let (sy, flagged) = (m.sy() as u32, !flags[0].is_empty());
         let flags = [&flags[0][..], &flags[1], &flags[2]];
@@ -452,16 +496,31 @@ impl Ibm {
             .zip(&mut out.share)
             .zip(&mut out.band)
             .zip(&markers.x)
+            .zip(&mut slip[..])
+            .zip(v)
             .fold(
                 || none,
-                |acc, (((s, share), band), x)| {
+                |acc, (((((s, share), band), x), d), v)| {
                     *s = Self::stencil3(m, y_periodic, *x);
                     *band = row_band[(s.axis(1, 0).0[1] / sy) as usize];
-                    *share = if flagged {
-                        Stencil::interpolate3(flags, s)
-                    } else {
-                        [0.0; 3]
+                    let u = match (fields, flagged) {
+                        (Some(f), true) => {
+                            let (u, h) = Stencil::interpolate3_and_share(f, flags, s);
+                            *share = h;
+                            Some(u)
+                        }
+                        (f, flagged) => {
+                            *share = if flagged {
+                                Stencil::interpolate3(flags, s)
+                            } else {
+                                [0.0; 3]
+                            };
+                            f.map(|f| Stencil::interpolate3(f, s))
+                        }
                     };
+                    if let Some(u) = u {
+                        *d = std::array::from_fn(|c| v[c] - u[c]);
+                    }
                     let one = std::array::from_fn(|c| {
                         let (ix, iy, iz) = (s.axis(0, c).0, s.axis(1, c).0, s.axis(2, c).0);
                         let lo = |a: &[u32; 3]| a[0].min(a[1]).min(a[2]);
@@ -487,7 +546,16 @@ impl Ibm {
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
         let mut st = Stencils::default();
         let none = Default::default();
-        Self::stencils_into(&fluid.mesh, y_periodic, markers, &none, &mut st);
+        let mut slip = Vec::new();
+        Self::stencils_into(
+            &fluid.mesh,
+            y_periodic,
+            markers,
+            &none,
+            &mut st,
+            None,
+            &mut slip,
+        );
         let fields = [&fluid.u[..], &fluid.v, &fluid.w];
         st.each
             .par_iter()
@@ -509,7 +577,8 @@ impl Ibm {
         let m = &fluid.mesh;
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
         let mut st = Stencils::default();
-        Self::stencils_into(m, y_periodic, markers, &Default::default(), &mut st);
+        let (none, mut slip) = (Default::default(), Vec::new());
+        Self::stencils_into(m, y_periodic, markers, &none, &mut st, None, &mut slip);
         let cell = m.dx * m.dy * m.dzf[1];
         Self::spread_into(fluid, &st, d, &markers.volume, cell);
         fluid.apply_bc();
@@ -570,27 +639,43 @@ impl Ibm {
         let m = &fluid.mesh;
         let y_periodic = fluid.cfg.boundaries.y == YBoundary::Periodic;
         let mut st = std::mem::take(&mut self.stencils);
-        let reach = Self::stencils_into(m, y_periodic, markers, &self.held_flags, &mut st);
         let cdt = (RK3[s].0 + RK3[s].1) * dt;
         let cell = m.dx * m.dy * m.dzf[1];
         self.force.clear();
         self.force.resize(markers.len(), [0.0; 3]);
-        // The first pass sets every slip.
         let mut slip = std::mem::take(&mut self.slip);
-        slip.resize(markers.len(), [0.0; 3]);
         self.held_force = [0.0; 3];
         self.times.stencils += t.elapsed();
+        // The stencils' reach, from the first pass on (the first set of the held points is
+        // the whole set).
+        let mut reach = None;
         for pass in 0..=self.iterations {
             if let Some((hold, _)) = hold.as_mut() {
                 let t = Instant::now();
-                let held = hold(fluid, (pass > 0).then_some(&reach.index));
+                let within = reach.as_ref().map(|r: &Reach| &r.index);
+                let held = hold(fluid, within);
                 for (f, d) in self.held_force.iter_mut().zip(held) {
                     *f += d / cdt;
                 }
                 self.times.holding += t.elapsed();
             }
             let t = Instant::now();
-            if pass == self.iterations && !self.measure_slip {
+            let fields = [&fluid.u[..], &fluid.v, &fluid.w];
+            if pass == 0 {
+                // The stencils with the first interpolation, which sets every slip.
+                let flags = &self.held_flags;
+                let r = Self::stencils_into(
+                    &fluid.mesh,
+                    y_periodic,
+                    markers,
+                    flags,
+                    &mut st,
+                    Some(fields),
+                    &mut slip,
+                );
+                reach = Some(r);
+                self.times.stencils += t.elapsed();
+            } else if pass == self.iterations && !self.measure_slip {
                 // The last pass's force, F_l += (V_l − U_l)/(c_s Δt), without the
                 // interpolation that would measure the slip it leaves.
                 self.force.par_iter_mut().zip(&slip).for_each(|(f, d)| {
@@ -600,27 +685,24 @@ impl Ibm {
                 });
                 self.times.interpolation += t.elapsed();
                 break;
-            }
-            let fields = [&fluid.u[..], &fluid.v, &fluid.w];
-            // The force of the previous pass, F_l += (V_l − U_l)/(c_s Δt), taken before its
-            // slip is overwritten.
-            let spread_before = pass > 0;
-            slip.par_iter_mut()
-                .zip(&mut self.force)
-                .zip(&st.each)
-                .zip(&markers.v)
-                .for_each(|(((d, f), s), v)| {
-                    if spread_before {
+            } else {
+                // The force of the previous pass, F_l += (V_l − U_l)/(c_s Δt), taken before
+                // its slip is overwritten.
+                slip.par_iter_mut()
+                    .zip(&mut self.force)
+                    .zip(&st.each)
+                    .zip(&markers.v)
+                    .for_each(|(((d, f), s), v)| {
                         for c in 0..3 {
                             f[c] += d[c] / cdt;
                         }
-                    }
-                    let u = Stencil::interpolate3(fields, s);
-                    for c in 0..3 {
-                        d[c] = v[c] - u[c];
-                    }
-                });
-            self.times.interpolation += t.elapsed();
+                        let u = Stencil::interpolate3(fields, s);
+                        for c in 0..3 {
+                            d[c] = v[c] - u[c];
+                        }
+                    });
+                self.times.interpolation += t.elapsed();
+            }
             if pass == self.iterations {
                 break; // the last interpolation only measures the slip left
             }
@@ -628,6 +710,7 @@ impl Ibm {
             Self::spread_into(fluid, &st, &slip, &markers.volume, cell);
             self.times.spreading += t.elapsed();
         }
+        let reach = reach.expect("at least one pass");
         self.stencils = st;
         let t = Instant::now();
         let changed: [Range<usize>; 3] = std::array::from_fn(|c| {
