@@ -152,8 +152,12 @@ impl Interior {
         let [bx, by, bz] = spec.cells;
         let ds = spec.spacing;
         let o = spec.origin;
+        let mut is_marker = vec![false; bed.len()];
+        for &i in markers {
+            is_marker[i] = true;
+        }
         let held: Vec<bool> = (0..bed.len())
-            .map(|i| !bed.detached[i] && markers.binary_search(&i).is_err())
+            .map(|i| !bed.detached[i] && !is_marker[i])
             .collect();
         let h = [m.dx, m.dy, m.dzf[1]];
         // Lattice index along one axis of a coordinate; None outside a non-periodic extent.
@@ -166,67 +170,75 @@ impl Interior {
             }
         };
         let [nx, ny, nz] = m.n;
-        let is_marker: Vec<bool> = match normals {
-            Some(_) => {
-                let mut f = vec![false; bed.len()];
-                for &i in markers {
-                    f[i] = true;
-                }
-                f
-            }
-            None => Vec::new(),
-        };
-        let lists: [_; 3] = std::array::from_fn(|c| {
-            let top_y = if y_periodic || c != 1 { ny } else { ny - 1 };
-            let top_z = if c == 2 { nz - 1 } else { nz };
-            let z_of = |k: usize| (k as f64 - OFFSET[c][2]) * h[2];
-            let (mut pts, mut measured) = (Vec::new(), Vec::new());
-            for k in 1..=top_z {
-                let Some(lz) = cell(z_of(k), 2, bz, false) else {
-                    continue;
-                };
-                for j in 1..=top_y {
-                    let y = (j as f64 - OFFSET[c][1]) * h[1];
-                    let Some(ly) = cell(y, 1, by, spec.periodic[1]) else {
+        // The components' lists in parallel (each in grid order, as one at a time).
+        let lists: Vec<_> = (0..3)
+            .into_par_iter()
+            .map(|c| {
+                let top_y = if y_periodic || c != 1 { ny } else { ny - 1 };
+                let top_z = if c == 2 { nz - 1 } else { nz };
+                let z_of = |k: usize| (k as f64 - OFFSET[c][2]) * h[2];
+                let (mut pts, mut measured) = (Vec::new(), Vec::new());
+                // Each x and y point's lattice index, once (not once per plane and row).
+                let at = |i: usize, q: usize| (i as f64 - OFFSET[c][q]) * h[q];
+                let lxs: Vec<Option<usize>> = (1..=nx)
+                    .map(|i| cell(at(i, 0), 0, bx, spec.periodic[0]))
+                    .collect();
+                for k in 1..=top_z {
+                    let Some(lz) = cell(z_of(k), 2, bz, false) else {
                         continue;
                     };
-                    for i in 1..=nx {
-                        let x = (i as f64 - OFFSET[c][0]) * h[0];
-                        let Some(lx) = cell(x, 0, bx, spec.periodic[0]) else {
+                    for j in 1..=top_y {
+                        let y = at(j, 1);
+                        let Some(ly) = cell(y, 1, by, spec.periodic[1]) else {
                             continue;
                         };
-                        let p = lx + bx * (ly + by * lz);
-                        if held[p] && hold {
-                            // In 32 bits: the grid's points are checked by `Ibm::new`.
-                            let point = u32::try_from(m.idx(i, j, k)).expect("grid points");
-                            pts.push((point, u32::try_from(p).expect("bed particles")));
-                        } else if held[p] {
-                            measured.push((m.idx(i, j, k), p, 1.0));
-                        } else if let Some(n) = normals
-                            && is_marker[p]
-                        {
-                            // From the particle's reference centre, within its cell (so
-                            // a periodic image of the cell reads the same).
-                            let r = [x - o[0], y - o[1], z_of(k) - o[2]].map(|d| {
-                                let s = d / ds + 1e-9;
-                                s - s.floor() - 0.5
-                            });
-                            let d = r[0] * n[p][0] + r[1] * n[p][1] + r[2] * n[p][2];
-                            let w = (0.5 - d).clamp(0.0, 1.0);
-                            if w > 1e-9 {
-                                measured.push((m.idx(i, j, k), p, w));
+                        for (i, lx) in (1..=nx).zip(&lxs) {
+                            let Some(lx) = *lx else {
+                                continue;
+                            };
+                            let x = at(i, 0);
+                            let p = lx + bx * (ly + by * lz);
+                            if held[p] && hold {
+                                // In 32 bits: the grid's points are checked by `Ibm::new`.
+                                let point = u32::try_from(m.idx(i, j, k)).expect("grid points");
+                                pts.push((point, u32::try_from(p).expect("bed particles")));
+                            } else if held[p] {
+                                measured.push((m.idx(i, j, k), p, 1.0));
+                            } else if let Some(n) = normals
+                                && is_marker[p]
+                            {
+                                // From the particle's reference centre, within its cell (so
+                                // a periodic image of the cell reads the same).
+                                let r = [x - o[0], y - o[1], z_of(k) - o[2]].map(|d| {
+                                    let s = d / ds + 1e-9;
+                                    s - s.floor() - 0.5
+                                });
+                                let d = r[0] * n[p][0] + r[1] * n[p][1] + r[2] * n[p][2];
+                                let w = (0.5 - d).clamp(0.0, 1.0);
+                                if w > 1e-9 {
+                                    measured.push((m.idx(i, j, k), p, w));
+                                }
                             }
                         }
                     }
                 }
-            }
-            (pts, measured)
-        });
-        let [a, b, c] = lists;
+                (pts, measured)
+            })
+            .collect();
+        let [a, b, c]: [_; 3] = lists.try_into().expect("three components");
         let (points, measured) = ([a.0, b.0, c.0], [a.1, b.1, c.1]);
-        let inside = Inside::build(bed.fixed(), bed.len(), &points, &measured);
+        let (inside, chunks) = rayon::join(
+            || Inside::build(bed.fixed(), bed.len(), &points, &measured),
+            || {
+                let each: Vec<_> = (0..3)
+                    .into_par_iter()
+                    .map(|c| chunks(&points[c], bed.len()))
+                    .collect();
+                <[_; 3]>::try_from(each).expect("three components")
+            },
+        );
         Interior {
-            chunks: std::array::from_fn(|c| chunks(&points[c], bed.len())),
+            chunks,
             points,
             inside,
         }
@@ -272,13 +284,13 @@ impl Interior {
     /// Per component, 1 on its held points and 0 elsewhere, over fields of `len` values
     /// (into `out`, its allocations kept).
     pub fn held_flags(&self, len: usize, out: &mut [Vec<u8>; 3]) {
-        for (c, m) in out.iter_mut().enumerate() {
+        out.par_iter_mut().enumerate().for_each(|(c, m)| {
             m.clear();
             m.resize(len, 0);
             for &(n, _) in &self.points[c] {
                 m[n as usize] = 1;
             }
-        }
+        });
     }
 
     /// Held points of all components.
