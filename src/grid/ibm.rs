@@ -148,32 +148,6 @@ impl Stencil {
         sum
     }
 
-    /// [`Stencil::interpolate3`] of `fields` and of `flags` in one sweep of the stencil, each
-    /// sum in that order (the same bits as two calls).
-    #[inline]
-    fn interpolate3_and_share(
-        fields: [&[f64]; 3],
-        flags: [&[u8]; 3],
-        s: &Stencil,
-    ) -> ([f64; 3], [f64; 3]) {
-        let (mut sum, mut share) = ([0.0; 3], [0.0; 3]);
-        for r in 0..3 {
-            for b in 0..3 {
-                for a in 0..3 {
-                    for c in 0..3 {
-                        let ((ix, wx), (iy, wy), (iz, wz)) =
-                            (s.axis(0, c), s.axis(1, c), s.axis(2, c));
-                        let n = (ix[a] + (iy[b] + iz[r])) as usize;
-                        let w = wx[a] * wy[b] * wz[r];
-                        sum[c] += fields[c][n] * w;
-                        share[c] += f64::from(flags[c][n]) * w;
-                    }
-                }
-            }
-        }
-        (sum, share)
-    }
-
     /// Adds g_c φ_x φ_y φ_z to the points of each component c's stencil, in the order of
     /// [`Stencil::interpolate3`], the three components interleaved (their additions overlap).
     ///
@@ -503,21 +477,13 @@ impl Ibm {
                 |acc, (((((s, share), band), x), d), v)| {
                     *s = Self::stencil3(m, y_periodic, *x);
                     *band = row_band[(s.axis(1, 0).0[1] / sy) as usize];
-                    let u = match (fields, flagged) {
-                        (Some(f), true) => {
-                            let (u, h) = Stencil::interpolate3_and_share(f, flags, s);
-                            *share = h;
-                            Some(u)
-                        }
-                        (f, flagged) => {
-                            *share = if flagged {
-                                Stencil::interpolate3(flags, s)
-                            } else {
-                                [0.0; 3]
-                            };
-                            f.map(|f| Stencil::interpolate3(f, s))
-                        }
+                    // Both read the stencil just built, while it is in cache.
+                    *share = if flagged {
+                        Stencil::interpolate3(flags, s)
+                    } else {
+                        [0.0; 3]
                     };
+                    let u = fields.map(|f| Stencil::interpolate3(f, s));
                     if let Some(u) = u {
                         *d = std::array::from_fn(|c| v[c] - u[c]);
                     }
